@@ -1,0 +1,41 @@
+"""Bending law of one connection (MODEL.md section 3), as an incremental update.
+
+State per connection: the elasto-plastic moment ``M`` [N m], the envelope point reached on
+each side ``pk_pos``, ``pk_neg`` [N m] (both start at M_Elast: the elastic limit) and
+``yielded`` (has the connection ever passed M_Elast).
+
+* never yielded: elastic both ways, slope k_Elast;
+* the positive envelope is the line of slope k_NL through the positive envelope point;
+  monotonic loading from rest therefore gives |M| = M_Elast + k_NL (|phi| - phi_Elast);
+* inside the envelope, after a first yield, unloading and reloading follow slope k_Unld;
+  reloading meets the envelope again exactly where it was left (the stored point), and
+  continues along it with slope k_NL;
+* each side keeps its own memory: its largest excursion, stored as the moment of its
+  envelope point.  After yielding in positive bending the negative side still yields at
+  -M_Elast (the law is symmetric), then remembers its own excursion.
+
+The damping moment is not part of this state (MODEL.md: M_max, the damage zone and the
+rupture test use this elasto-plastic M).
+"""
+from .jit import kernel_njit
+
+
+@kernel_njit
+def bending_step(M, dphi, k_e, k_nl, k_u, pk_pos, pk_neg, yielded):
+    """Moment after a rotation increment ``dphi`` [rad] of a connection with slopes
+    ``k_e``, ``k_nl``, ``k_u`` [N m/rad].
+
+    Returns ``(M, pk_pos, pk_neg, yielded)``; a step that crosses an envelope point is
+    split there, so the result does not depend on how the path is cut into steps.
+    """
+    k_in = k_u if yielded else k_e
+    trial = M + k_in * dphi
+    if trial > pk_pos:
+        beyond = dphi - (pk_pos - M) / k_in
+        m_new = pk_pos + k_nl * beyond
+        return m_new, m_new, pk_neg, True
+    if trial < -pk_neg:
+        beyond = dphi - (-pk_neg - M) / k_in
+        m_new = -pk_neg + k_nl * beyond
+        return m_new, pk_pos, -m_new, True
+    return trial, pk_pos, pk_neg, yielded

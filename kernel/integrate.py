@@ -1,0 +1,477 @@
+"""The time loop of one impact: leapfrog on the discrete chain, contact, energies, stop rule.
+
+Scheme.  Positions x_n at t_n = n dt, velocities at half steps.  Elastic and contact forces
+are explicit.  The bending damping force -C v is centred, -C (v_{n-1/2} + v_{n+1/2}) / 2,
+which makes each step solve (J + dt/2 C) omega_{n+1/2} = rhs, a tridiagonal system in the
+node rotations (Thomas algorithm, factors computed once).  This is the classic central
+difference method: stable for dt < 2/omega_max whatever the damping, where the lagged
+(explicit) damping force would need dt smaller by (sqrt(1 + xi^2) - xi), about 1/20 at
+N = 81 with beta = 4.1e-4 s.  ``IN_IMPLICIT = 0`` selects that lagged force, kept to show
+that the centred one changes no result.
+
+Energy balance (MODEL.md section 7), all terms at t_n: kinetic energies from the centred
+velocities v_n = (v_{n-1/2} + v_{n+1/2}) / 2; works by the trapezoidal rule over each
+step (dW = (X_{n-1} + X_n)/2 d(...)).  These are independent second-order approximations
+of the integrals, so the residual |W_Ext - (W_Int + W_Cont + dE_k,stem + W_Damp)| / E_in
+measures the integration error (it falls as dt^2) and grows without bound if the scheme
+goes unstable.  The normal term N du of W_Int is zero: the planar model has no axial
+motion (MODEL.md section 1).
+
+Stop rule, checked every CHECK_EVERY steps while the block is free:
+  (1) the block moves away (v_b <= 0) and the stem cannot reach it again.  Every branch
+      of the bending law has a slope >= k_NL, so bending the stem from its present state
+      by rotations dphi costs at least sum(M dphi + k_NL dphi^2 / 2) of work, whatever
+      yielding happens on the way; completing the square, the configuration shifted by
+      -M/k_NL (the 'soft rest' state) and the energy E' = E_k,stem + sum M^2/(2 k_NL) +
+      shear energy bound the mid-span displacement from below by
+      w_rest' - sqrt(2 E' f_soft), f_soft the mid-span flexibility with slope k_NL.
+      Without contact the stem's energy only decreases (damping, plasticity), so once the
+      block, which now flies at constant velocity, is behind that bound it is never
+      reached again;
+  (2) the free stem has passed its peak: no new largest |M| or mid-span deflection for
+      IN_SETTLE seconds (settle_periods fundamental periods) after the last contact.  By
+      then the higher modes, damped at xi_n = beta omega_n / 2 (about 10 % for the third
+      mode, more above), have died out and the fundamental mode's peaks only decrease.
+The test suite checks the rule by rerunning cases with the early stop off (to t_max):
+no output may change.
+"""
+import math
+
+import numpy as np
+
+from . import layout as Y
+from .bending import bending_step
+from .contact import contact_force
+from .jit import kernel_njit
+
+CHECK_EVERY = 32
+
+
+@kernel_njit
+def integrate(conn, node, sc, contacts, series, out):
+    """Simulate one impact.
+
+    conn (N_CONN_ROWS, n_conn), node (N_NODE_ROWS, n_nodes), sc (N_IN,): the model, see
+    ``layout``.  Fills ``contacts`` (max_contacts, N_CONTACT_FIELDS), ``series``
+    (n_rec, N_SERIES) when IN_REC_EVERY > 0, and ``out`` (N_OUT,).  Returns the number of
+    series rows written.  Forces and energies written out are full-stem values.
+    """
+    h = sc[Y.IN_DT]
+    n_steps = int(sc[Y.IN_NSTEPS])
+    m_b = sc[Y.IN_MB]
+    k_c = sc[Y.IN_KC]
+    v_in = sc[Y.IN_VIN]
+    crook = sc[Y.IN_CROOK] > 0.5
+    keep = sc[Y.IN_KEEP] > 0.5
+    elastic = sc[Y.IN_ELASTIC] > 0.5
+    implicit = sc[Y.IN_IMPLICIT] > 0.5
+    half = sc[Y.IN_HALF] > 0.5
+    early = sc[Y.IN_EARLY] > 0.5
+    settle = sc[Y.IN_SETTLE]
+    flex = sc[Y.IN_FLEX]
+    resid_limit = sc[Y.IN_RESID]
+    scale = sc[Y.IN_SCALE]
+    rec_every = int(sc[Y.IN_REC_EVERY])
+    ic = int(sc[Y.IN_IC])
+
+    nn = node.shape[1]
+    na = nn - 1
+    nr = nn - 1 if half else nn          # free rotations: 0 .. nr-1 (mid-span held in half)
+    max_c = contacts.shape[0]
+    max_rec = series.shape[0]
+    L_total = node[Y.N_X, nn - 1]
+
+    l = conn[Y.C_L]
+    ks = conn[Y.C_KS]
+    ke = conn[Y.C_KE]
+    knl = conn[Y.C_KNL]
+    ku = conn[Y.C_KU]
+    me = conn[Y.C_ME]
+    mr = conn[Y.C_MR]
+    cd = conn[Y.C_CD]
+    xc = conn[Y.C_X]
+    m = node[Y.N_M]
+    invm = node[Y.N_INVM]
+    J = node[Y.N_J]
+    k_soft = ke if elastic else knl
+
+    w = np.zeros(nn)
+    th = np.zeros(nn)
+    vw = np.zeros(nn)                    # v_{n-1/2}
+    vth = np.zeros(nn)
+    vth_new = np.zeros(nn)
+    vth_sync = np.zeros(nn)
+    fw = np.zeros(nn)
+    fth = np.zeros(nn)
+    phi_prev = np.zeros(na)
+    dphi_cur = np.zeros(na)
+    s_prev = np.zeros(na)
+    M = np.zeros(na)
+    md_prev = np.zeros(na)
+    pk_pos = me.copy()
+    pk_neg = me.copy()
+    yielded = np.zeros(na, dtype=np.bool_)
+    th_rest = np.zeros(nn)
+
+    # Thomas factors of the constant tridiagonal (J + h/2 C) on the free rotations.
+    c_prime = np.zeros(nr)
+    d_inv = np.zeros(nr)
+    rhs = np.zeros(nr)
+    if implicit:
+        for i in range(nr):
+            diag = J[i]
+            sub = 0.0
+            if i > 0:
+                diag += 0.5 * h * cd[i - 1]
+                sub = -0.5 * h * cd[i - 1]
+            if i < na:
+                diag += 0.5 * h * cd[i]
+            sup = -0.5 * h * cd[i] if i < nr - 1 else 0.0
+            denom = diag - (sub * c_prime[i - 1] if i > 0 else 0.0)
+            d_inv[i] = 1.0 / denom
+            c_prime[i] = sup * d_inv[i]
+
+    y_b = 0.0
+    v_b = v_in                           # v_{n-1/2}; the stem is at rest and F = 0 at t = 0
+    vb_sync = v_in
+    vb_sync_prev = v_in
+    vmid_sync = 0.0
+    alpha_prev = 0.0
+    F_prev = 0.0
+    in_contact = False
+    alpha_m = 0.0
+    F_m = 0.0
+    E_in = 0.5 * m_b * v_in * v_in
+
+    W_bend = 0.0
+    W_shear = 0.0
+    W_cont = 0.0
+    W_damp = 0.0
+    ke_stem = 0.0
+    resid_max = 0.0
+
+    n_c = 0
+    c_imp = 0.0
+    c_fpk = 0.0
+    c_apk = 0.0
+    t_last_end = 0.0
+    F_max = 0.0
+    alpha_max = 0.0
+    M_max = 0.0
+    x_M_max = math.nan
+    w_max = 0.0
+    t_peak = 0.0
+    t_rupt = math.nan
+    x_rupt = math.nan
+    rupt_contact = 0
+    t_eb_min1 = math.nan
+    eb_min1 = math.inf
+    t_stop_rule = math.nan
+    snap = np.zeros(7)                   # W_ext, W_bend, W_shear, W_cont, dEk_stem, W_damp, E_rec
+    status = Y.STATUS_UNRESOLVED
+    t = 0.0
+    steps = 0
+    n_rec = 0
+    v_out = v_in
+
+    for n in range(n_steps + 1):
+        t = n * h
+        steps = n
+        for i in range(nn):
+            fw[i] = 0.0
+            fth[i] = 0.0
+
+        # ---- connections at x_n: bending and shear
+        rupt_a = -1
+        rupt_ratio = 1.0
+        rupt_m_old = 0.0
+        for a in range(na):
+            i = a
+            j = a + 1
+            phi = th[j] - th[i]
+            dphi = phi - phi_prev[a]
+            phi_prev[a] = phi
+            dphi_cur[a] = dphi
+            m_old = M[a]
+            if elastic:
+                m_new = m_old + ke[a] * dphi
+            else:
+                m_new, pk_pos[a], pk_neg[a], yielded[a] = bending_step(
+                    m_old, dphi, ke[a], knl[a], ku[a], pk_pos[a], pk_neg[a], yielded[a])
+            M[a] = m_new
+            W_bend += 0.5 * (m_old + m_new) * dphi
+            s = w[j] - w[i] - 0.5 * l[a] * (th[i] + th[j])
+            T = ks[a] * s
+            W_shear += 0.5 * ks[a] * (s * s - s_prev[a] * s_prev[a])
+            s_prev[a] = s
+            fw[i] += T
+            fw[j] -= T
+            tl = 0.5 * l[a] * T
+            fth[i] += tl + m_new
+            fth[j] += tl - m_new
+            am = abs(m_new)
+            if am > M_max:
+                M_max = am
+                x_M_max = xc[a]
+                t_peak = t
+            if not elastic and am >= rupt_ratio * mr[a]:
+                rupt_ratio = am / mr[a]
+                rupt_a = a
+                rupt_m_old = abs(m_old)
+
+        # ---- contact at x_n
+        alpha = y_b - w[ic]
+        ended = False
+        t_cross = 0.0
+        if alpha > 0.0:
+            if not in_contact:
+                in_contact = True
+                if not keep:
+                    alpha_m = 0.0
+                    F_m = 0.0
+                # touch instant by linear interpolation of alpha over the step
+                t_cross = t - h * alpha / (alpha - alpha_prev) if n > 0 else t
+                if n_c < max_c:
+                    contacts[n_c, Y.K_START] = t_cross
+                    contacts[n_c, Y.K_END] = math.nan
+                n_c += 1
+                c_imp = 0.0
+                c_fpk = 0.0
+                c_apk = 0.0
+            F, alpha_m, F_m = contact_force(alpha, alpha_m, F_m, k_c, crook)
+        else:
+            F = 0.0
+            if in_contact:
+                in_contact = False
+                ended = True
+                t_cross = t - h * alpha / (alpha - alpha_prev)
+        W_cont += 0.5 * (F_prev + F) * (alpha - alpha_prev)
+        fw[ic] += F
+
+        # ---- kick: v_{n-1/2} -> v_{n+1/2}; centred velocities at t_n
+        ke_stem = 0.0
+        for i in range(nn):
+            v_new = vw[i] + h * fw[i] * invm[i]
+            vs = 0.5 * (vw[i] + v_new)
+            ke_stem += 0.5 * m[i] * vs * vs
+            vw[i] = v_new
+            if i == ic:
+                vmid_sync = vs
+        if implicit:
+            for i in range(nr):
+                r = J[i] * vth[i] + h * fth[i]
+                if i < na:
+                    r += 0.5 * h * cd[i] * (vth[i + 1] - vth[i])
+                if i > 0:
+                    r -= 0.5 * h * cd[i - 1] * (vth[i] - vth[i - 1])
+                if i > 0:
+                    r -= (-0.5 * h * cd[i - 1]) * rhs[i - 1]
+                rhs[i] = r * d_inv[i]
+            vth_new[nr - 1] = rhs[nr - 1]
+            for i in range(nr - 2, -1, -1):
+                vth_new[i] = rhs[i] - c_prime[i] * vth_new[i + 1]
+        else:
+            for i in range(nr):
+                fd = 0.0
+                if i < na:
+                    fd += cd[i] * (vth[i + 1] - vth[i])
+                if i > 0:
+                    fd -= cd[i - 1] * (vth[i] - vth[i - 1])
+                vth_new[i] = vth[i] + h * (fth[i] + fd) / J[i]
+        for i in range(nr):
+            vs = 0.5 * (vth[i] + vth_new[i])
+            vth_sync[i] = vs
+            ke_stem += 0.5 * J[i] * vs * vs
+            vth[i] = vth_new[i]
+        for a in range(na):
+            md = cd[a] * (vth_sync[a + 1] - vth_sync[a])
+            W_damp += 0.5 * (md_prev[a] + md) * dphi_cur[a]
+            md_prev[a] = md
+
+        vb_new = v_b - h * F / m_b
+        vb_sync = 0.5 * (v_b + vb_new)
+        v_b = vb_new
+        e_block = 0.5 * m_b * vb_sync * vb_sync
+        W_ext = E_in - e_block
+        resid = abs(W_ext - (W_bend + W_shear + W_cont + ke_stem + W_damp)) / E_in
+        if resid > resid_max:
+            resid_max = resid
+
+        # ---- bookkeeping
+        Ff = scale * F
+        if Ff > F_max:
+            F_max = Ff
+        if alpha > alpha_max:
+            alpha_max = alpha
+        if w[ic] > w_max:
+            w_max = w[ic]
+            t_peak = t
+        if in_contact or ended:
+            c_imp += 0.5 * h * (F_prev + F) * scale
+            if Ff > c_fpk:
+                c_fpk = Ff
+            if alpha > c_apk:
+                c_apk = alpha
+        if n_c == 1 and (in_contact or ended):
+            frac_e = e_block / E_in
+            if frac_e < eb_min1:
+                eb_min1 = frac_e
+                t_eb_min1 = t
+        if ended:
+            t_last_end = t_cross
+            k = n_c - 1
+            if k < max_c:
+                contacts[k, Y.K_END] = t_cross
+                contacts[k, Y.K_IMPULSE] = c_imp
+                contacts[k, Y.K_F_PEAK] = c_fpk
+                contacts[k, Y.K_ALPHA_PEAK] = c_apk
+                contacts[k, Y.K_VB_END] = vb_sync
+                contacts[k, Y.K_VMID_END] = vmid_sync
+
+        if rec_every > 0 and n % rec_every == 0 and n_rec < max_rec:
+            row = series[n_rec]
+            row[Y.S_T] = t
+            row[Y.S_F] = Ff
+            row[Y.S_ALPHA] = alpha
+            row[Y.S_YB] = y_b
+            row[Y.S_VB] = vb_sync
+            row[Y.S_WMID] = w[ic]
+            row[Y.S_VMID] = vmid_sync
+            row[Y.S_MMID] = M[ic - 1] if ic > 0 else 0.0
+            row[Y.S_W_EXT] = scale * W_ext
+            row[Y.S_W_BEND] = scale * W_bend
+            row[Y.S_W_SHEAR] = scale * W_shear
+            row[Y.S_W_CONT] = scale * W_cont
+            row[Y.S_DEK_STEM] = scale * ke_stem
+            row[Y.S_W_DAMP] = scale * W_damp
+            row[Y.S_RESID] = resid
+            n_rec += 1
+
+        # ---- end of the case?
+        if not (math.isfinite(resid) and math.isfinite(y_b) and math.isfinite(w[ic])) \
+                or resid > resid_limit:
+            status = Y.STATUS_UNSTABLE
+            v_out = vb_sync
+            break
+
+        if ended or rupt_a >= 0 or (n == n_steps and in_contact):
+            e_rec = 0.0
+            for a in range(na):
+                k_in = ke[a] if (elastic or not yielded[a]) else ku[a]
+                e_rec += 0.5 * M[a] * M[a] / k_in + 0.5 * ks[a] * s_prev[a] * s_prev[a]
+            snap[0] = W_ext
+            snap[1] = W_bend
+            snap[2] = W_shear
+            snap[3] = W_cont
+            snap[4] = ke_stem
+            snap[5] = W_damp
+            snap[6] = e_rec
+
+        if rupt_a >= 0:
+            m_new_abs = abs(M[rupt_a])
+            frac = 1.0
+            if m_new_abs > rupt_m_old:
+                frac = (mr[rupt_a] - rupt_m_old) / (m_new_abs - rupt_m_old)
+                frac = min(max(frac, 0.0), 1.0)
+            t_rupt = t - h + frac * h if n > 0 else t
+            v_out = vb_sync_prev + frac * (vb_sync - vb_sync_prev)
+            M_max = mr[rupt_a]
+            x_M_max = xc[rupt_a]
+            x_rupt = xc[rupt_a]
+            status = Y.STATUS_RUPTURED
+            if in_contact:
+                rupt_contact = n_c
+                k = n_c - 1
+                if k < max_c:
+                    contacts[k, Y.K_END] = t_rupt
+                    contacts[k, Y.K_IMPULSE] = c_imp
+                    contacts[k, Y.K_F_PEAK] = c_fpk
+                    contacts[k, Y.K_ALPHA_PEAK] = c_apk
+                    contacts[k, Y.K_VB_END] = v_out
+                    contacts[k, Y.K_VMID_END] = vmid_sync
+                t_last_end = t_rupt
+            t = t_rupt
+            break
+
+        if (not in_contact) and n_c > 0 and vb_sync <= 0.0 and \
+                (n % CHECK_EVERY == 0 or n == n_steps):
+            holds = t - max(t_peak, t_last_end) >= settle
+            if holds:
+                # soft rest configuration and energy bound (see the module docstring)
+                e_soft = ke_stem
+                for a in range(na):
+                    e_soft += 0.5 * M[a] * M[a] / k_soft[a] + 0.5 * ks[a] * s_prev[a] * s_prev[a]
+                if half:
+                    th_rest[nn - 1] = 0.0
+                    for a in range(na - 1, -1, -1):
+                        th_rest[a] = th_rest[a + 1] - (phi_prev[a] - M[a] / k_soft[a])
+                else:
+                    th_rest[0] = 0.0
+                    for a in range(na):
+                        th_rest[a + 1] = th_rest[a] + (phi_prev[a] - M[a] / k_soft[a])
+                w_rest = 0.0
+                w_rest_ic = 0.0
+                for a in range(na):
+                    w_rest += 0.5 * l[a] * (th_rest[a] + th_rest[a + 1])
+                    if a + 1 == ic:
+                        w_rest_ic = w_rest
+                if not half:
+                    # rigid rotation that puts the right end back on its support
+                    w_rest_ic -= node[Y.N_X, ic] / L_total * w_rest
+                else:
+                    w_rest_ic = w_rest
+                reach = w_rest_ic - math.sqrt(2.0 * max(e_soft, 0.0) * flex)
+                holds = y_b < reach
+            if holds:
+                if math.isnan(t_stop_rule):
+                    t_stop_rule = t
+                if early or n == n_steps:
+                    status = Y.STATUS_OK
+                    v_out = vb_sync
+                    break
+
+        if n == n_steps:
+            status = Y.STATUS_UNRESOLVED
+            v_out = vb_sync
+            break
+
+        # ---- drift: x_{n+1} = x_n + h v_{n+1/2}
+        for i in range(nn):
+            w[i] += h * vw[i]
+        for i in range(nr):
+            th[i] += h * vth[i]
+        y_b += h * v_b
+        alpha_prev = alpha
+        F_prev = F
+        vb_sync_prev = vb_sync
+
+    if status != Y.STATUS_RUPTURED and in_contact:
+        t_last_end = t
+
+    out[Y.O_STATUS] = status
+    out[Y.O_STEPS] = steps
+    out[Y.O_T_END] = t
+    out[Y.O_V_OUT] = v_out
+    out[Y.O_F_MAX] = F_max
+    out[Y.O_ALPHA_MAX] = alpha_max
+    out[Y.O_M_MAX] = M_max
+    out[Y.O_X_M_MAX] = x_M_max
+    out[Y.O_W_MAX] = w_max
+    out[Y.O_T_C] = t_last_end
+    out[Y.O_N_CONTACTS] = n_c
+    out[Y.O_RESID_MAX] = resid_max
+    out[Y.O_T_RUPT] = t_rupt
+    out[Y.O_X_RUPT] = x_rupt
+    out[Y.O_RUPT_CONTACT] = rupt_contact
+    out[Y.O_E_IN] = scale * E_in
+    out[Y.O_W_EXT] = scale * snap[0]
+    out[Y.O_W_BEND] = scale * snap[1]
+    out[Y.O_W_SHEAR] = scale * snap[2]
+    out[Y.O_W_CONT] = scale * snap[3]
+    out[Y.O_DEK_STEM] = scale * snap[4]
+    out[Y.O_W_DAMP] = scale * snap[5]
+    out[Y.O_E_REC] = scale * snap[6]
+    out[Y.O_T_EB_MIN1] = t_eb_min1
+    out[Y.O_EB_MIN1] = eb_min1 if math.isfinite(eb_min1) else math.nan
+    out[Y.O_T_STOP_RULE] = t_stop_rule
+    return n_rec

@@ -1,0 +1,65 @@
+"""The one numba decorator of the kernel, with a cache that cannot go stale.
+
+Numba keys its on-disk cache on the source of the file that defines the *called* function
+only: a change in ``bending.py`` would leave a cached ``integrate`` using the old bending
+law.  So every kernel function is cached in a directory named after a digest of all the
+kernel's sources (and the numba version): any edit lands in a fresh directory.
+
+Where: ``$STEMSWEEP_CACHE_DIR`` if set, else ``$NUMBA_CACHE_DIR/stemsweep``, else
+``$XDG_CACHE_HOME/stemsweep`` (``~/.cache/stemsweep``).  Writes are atomic (numba writes a
+temporary file and renames it), so ranks sharing the directory cannot corrupt it; the sweep
+still compiles on rank 0 first so that the other ranks load instead of compiling again.
+"""
+from __future__ import annotations
+
+import hashlib
+import os
+from pathlib import Path
+
+import numba
+from numba import njit
+from numba.core import config as _numba_config
+
+_KERNEL_DIR = Path(__file__).resolve().parent
+
+
+def source_digest() -> str:
+    """Digest of every kernel source file and the numba version (16 hex digits)."""
+    h = hashlib.sha256(numba.__version__.encode())
+    for path in sorted(_KERNEL_DIR.glob("*.py")):
+        h.update(path.name.encode())
+        h.update(path.read_bytes())
+    return h.hexdigest()[:16]
+
+
+def cache_dir() -> Path:
+    """Directory holding this kernel version's compiled code."""
+    base = os.environ.get("STEMSWEEP_CACHE_DIR")
+    if base:
+        root = Path(base)
+    elif os.environ.get("NUMBA_CACHE_DIR"):
+        root = Path(os.environ["NUMBA_CACHE_DIR"]) / "stemsweep"
+    else:
+        xdg = os.environ.get("XDG_CACHE_HOME") or os.path.join(Path.home(), ".cache")
+        root = Path(xdg) / "stemsweep"
+    return root / f"kernel-{source_digest()}"
+
+
+_CACHE_DIR = str(cache_dir())
+
+
+def kernel_njit(fn):
+    """``@njit(cache=True, nogil=True)`` with the digest-keyed cache directory.
+
+    numba picks the cache location when the function is decorated, from
+    ``numba.config.CACHE_DIR``; it is set for the decoration only, so other numba code in
+    the process keeps its own cache location.
+    """
+    saved = _numba_config.CACHE_DIR
+    _numba_config.CACHE_DIR = _CACHE_DIR
+    try:
+        # error_model="numpy": a division by zero gives inf/nan, caught by the finiteness
+        # check, instead of a Python exception raised from inside the loop.
+        return njit(cache=True, nogil=True, error_model="numpy")(fn)
+    finally:
+        _numba_config.CACHE_DIR = saved

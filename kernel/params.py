@@ -1,0 +1,188 @@
+"""Model parameters: one frozen, validated description of the physics and numerics.
+
+Every field is a named option (``--set NAME=VALUE`` on the command line, the ``[model]``
+table of a grid file) with the default of ``MODEL.md``; units are SI.  The instance is
+built once, validated in ``__post_init__`` and passed down unchanged; nothing re-parses
+options elsewhere.  ``option_table()`` describes the options for ``--help`` and for the
+attributes written into every output.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Any, Mapping
+
+
+class ParameterError(ValueError):
+    """An option or input value that is unknown, malformed or out of physical range."""
+
+
+def _opt(default: Any, unit: str, doc: str, choices: tuple[str, ...] = ()) -> Any:
+    return field(default=default, metadata={"unit": unit, "doc": doc, "choices": choices})
+
+
+@dataclass(frozen=True)
+class ModelParams:
+    """Physics and numerics of one impact simulation (SI units)."""
+
+    # --- stem material (MODEL.md section 5, the study's calibration with explicit contact)
+    MOE: float = _opt(9.2e9, "Pa", "longitudinal modulus of elasticity (elastic bending slope)")
+    E_NL: float = _opt(2.377e9, "Pa", "modulus of the post-elastic bending envelope")
+    E_Unld: float = _opt(6.984e9, "Pa", "modulus of bending unloading/reloading inside the envelope")
+    sigma_Elast: float = _opt(46.1e6, "Pa", "elastic-limit bending stress")
+    sigma_Rupt: float = _opt(72.7e6, "Pa", "rupture bending stress (modulus of rupture)")
+    beta: float = _opt(4.1e-4, "s", "bending damping coefficient: M_damp = beta k_Elast dphi/dt")
+    nu: float = _opt(0.3, "1", "Poisson's ratio of the stem (shear modulus G = MOE/(2(1+nu)))")
+    kappa: float = _opt(0.9, "1", "shear coefficient of the section (large = shear-rigid chain)")
+    rho_t: float = _opt(1200.0, "kg m-3", "stem density")
+    L: float = _opt(10.0, "m", "stem length between the supports")
+    # --- block and contact (MODEL.md section 4)
+    rho_b: float = _opt(2800.0, "kg m-3", "block density")
+    E_R1: float = _opt(210e9, "Pa", "contact modulus of the block")
+    nu_1: float = _opt(0.3, "1", "Poisson's ratio of the block")
+    E_R2: float = _opt(160e6, "Pa", "radial contact modulus of fresh wood")
+    nu_2: float = _opt(0.3, "1", "Poisson's ratio of wood in the contact law")
+    contact_memory: str = _opt(
+        "reset", "", "Crook memory across separate contacts: reset = alpha_m, F_m restart at "
+        "each new contact (YADE re-creates the interaction); keep = memory for the whole impact",
+        ("reset", "keep"))
+    contact_unloading: str = _opt(
+        "crook", "", "unloading law: crook = F_m (alpha/alpha_m)^2.5; hertz = elastic, along "
+        "the loading curve (verification against elastic references)", ("crook", "hertz"))
+    bending: str = _opt(
+        "multilinear", "", "bending law: multilinear = MODEL.md section 3 with rupture; "
+        "elastic = slope k_Elast, no threshold, no rupture", ("multilinear", "elastic"))
+    # --- discretization and numerics (MODEL.md section 6)
+    N: int = _opt(81, "1", "nodes of the full chain (odd: one node at mid-span)")
+    symmetry: str = _opt(
+        "half", "", "half = symmetric half chain (the centred normal impact is symmetric; "
+        "tests show it equals the full chain); full = the whole chain", ("half", "full"))
+    damping: str = _opt(
+        "implicit", "", "time treatment of the bending damping: implicit = centred "
+        "(Crank-Nicolson) damping force, stable at the undamped step; explicit = lagged "
+        "damping force, needs a step about 20x smaller at N = 81", ("implicit", "explicit"))
+    dt_safety: float = _opt(
+        0.9, "1", "time step as a fraction of the stability limit derived from the stiffest "
+        "connection, node and contact tangent stiffness")
+    t_max: float = _opt(2.0, "s", "cap on simulated time; a case still undecided is 'unresolved'")
+    early_stop: bool = _opt(
+        True, "", "stop once the block has left for good (false: run to t_max, for checking "
+        "that the stop rule changes no output)")
+    settle_periods: float = _opt(
+        1.0, "1", "after the last contact, keep following the free stem until no new maximum "
+        "of |M| or w_mid has appeared for this many fundamental periods")
+    residual_limit: float = _opt(
+        1e-2, "1", "energy-balance residual (fraction of the impact energy) beyond which the "
+        "case is declared 'unstable'")
+    max_contacts: int = _opt(16, "1", "contacts stored per case (all are counted)")
+    max_R_D: float = _opt(4.0, "1", "largest accepted D_b/D_t (the study drops D_b/D_t > 4)")
+
+    def __post_init__(self) -> None:
+        _validate(self)
+
+    # ------------------------------------------------------------------ helpers
+    def replace(self, **changes: Any) -> "ModelParams":
+        """A copy with some options changed (validated again)."""
+        return dataclasses.replace(self, **changes)
+
+    def as_dict(self) -> dict[str, Any]:
+        """Option name -> value, in declaration order."""
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+
+
+def _validate(p: ModelParams) -> None:
+    for f in dataclasses.fields(p):
+        v = getattr(p, f.name)
+        choices = f.metadata["choices"]
+        if choices:
+            if v not in choices:
+                raise ParameterError(f"{f.name}={v!r}: must be one of {', '.join(choices)}")
+        elif f.type in ("float", float):
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                raise ParameterError(f"{f.name}={v!r}: must be a finite number")
+        elif f.type in ("int", int):
+            if isinstance(v, bool) or not isinstance(v, int):
+                raise ParameterError(f"{f.name}={v!r}: must be an integer")
+        elif f.type in ("bool", bool) and not isinstance(v, bool):
+            raise ParameterError(f"{f.name}={v!r}: must be true or false")
+
+    positive = ("MOE", "E_NL", "E_Unld", "sigma_Elast", "sigma_Rupt", "rho_t", "rho_b", "L",
+                "E_R1", "E_R2", "kappa", "t_max", "settle_periods", "residual_limit", "max_R_D")
+    for name in positive:
+        if getattr(p, name) <= 0:
+            raise ParameterError(f"{name}={getattr(p, name)!r}: must be > 0")
+    if p.beta < 0:
+        raise ParameterError(f"beta={p.beta!r}: must be >= 0 (0 switches damping off)")
+    for name in ("nu", "nu_1", "nu_2"):
+        v = getattr(p, name)
+        if not -1.0 < v < 0.5:
+            raise ParameterError(f"{name}={v!r}: a Poisson's ratio must lie in (-1, 0.5)")
+    if p.E_NL > p.MOE:
+        raise ParameterError(f"E_NL={p.E_NL!r} > MOE={p.MOE!r}: the post-elastic slope cannot "
+                             "exceed the elastic one")
+    if p.E_NL > p.E_Unld:
+        raise ParameterError(f"E_NL={p.E_NL!r} > E_Unld={p.E_Unld!r}: unloading inside the "
+                             "envelope must be stiffer than the envelope")
+    if p.sigma_Rupt <= p.sigma_Elast:
+        raise ParameterError(f"sigma_Rupt={p.sigma_Rupt!r} <= sigma_Elast={p.sigma_Elast!r}: "
+                             "rupture must lie beyond the elastic limit")
+    if p.N < 3 or p.N % 2 == 0:
+        raise ParameterError(f"N={p.N!r}: must be an odd integer >= 3 (a node at mid-span)")
+    if p.N > 20001:
+        raise ParameterError(f"N={p.N!r}: more than 20001 nodes is not supported")
+    if not 0.0 < p.dt_safety <= 1.0:
+        raise ParameterError(f"dt_safety={p.dt_safety!r}: must lie in (0, 1]")
+    if p.max_contacts < 1:
+        raise ParameterError(f"max_contacts={p.max_contacts!r}: must be >= 1")
+
+
+def option_table(cls: type = ModelParams) -> dict[str, dict[str, Any]]:
+    """name -> {default, unit, doc, choices, type} for a frozen options dataclass."""
+    table = {}
+    for f in dataclasses.fields(cls):
+        t = f.type if isinstance(f.type, str) else f.type.__name__
+        table[f.name] = {"default": f.default, "unit": f.metadata["unit"],
+                         "doc": f.metadata["doc"], "choices": f.metadata["choices"], "type": t}
+    return table
+
+
+def parse_value(cls: type, name: str, text: Any) -> Any:
+    """Convert ``text`` (a string from the command line, or a TOML value) to the type of
+    option ``name`` of ``cls``; raise ParameterError naming the value when it does not fit."""
+    table = option_table(cls)
+    if name not in table:
+        raise ParameterError(f"unknown option {name!r}")
+    kind = table[name]["type"]
+    if not isinstance(text, str):
+        value = text
+        if kind == "float" and isinstance(value, int) and not isinstance(value, bool):
+            value = float(value)
+        return value
+    s = text.strip()
+    try:
+        if kind == "float":
+            return float(s)
+        if kind == "int":
+            f = float(s)
+            if not f.is_integer():
+                raise ValueError
+            return int(f)
+        if kind == "bool":
+            low = s.lower()
+            if low in ("true", "1", "yes", "on"):
+                return True
+            if low in ("false", "0", "no", "off"):
+                return False
+            raise ValueError
+    except ValueError:
+        raise ParameterError(f"{name}={text!r}: not a valid {kind}") from None
+    return s
+
+
+def build(cls: type, overrides: Mapping[str, Any], base: Any = None) -> Any:
+    """A validated instance of ``cls`` from ``base`` (default instance when None) with the
+    given overrides (strings are parsed with ``parse_value``)."""
+    base = cls() if base is None else base
+    changes = {k: parse_value(cls, k, v) for k, v in overrides.items()}
+    return dataclasses.replace(base, **changes)

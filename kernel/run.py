@@ -1,0 +1,62 @@
+"""Run one case: scene -> numba loop -> CaseResult."""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from . import layout as Y
+from .case import Case
+from .groups import GroupRule
+from .integrate import integrate
+from .params import ModelParams
+from .result import CaseResult, build_result
+from .scene import build_scene
+
+SERIES_COLUMNS: tuple[tuple[str, str, str], ...] = (
+    ("t", "s", "time since first touch"),
+    ("F", "N", "contact force"),
+    ("alpha", "m", "indentation y_b - w_mid (contact while > 0)"),
+    ("y_b", "m", "block displacement"),
+    ("v_b", "m s-1", "block velocity"),
+    ("w_mid", "m", "mid-span displacement"),
+    ("v_mid", "m s-1", "mid-span velocity"),
+    ("M_mid", "N m", "bending moment of the connection next to mid-span"),
+    ("W_Ext", "J", "external work on the block, -Delta E_k(block)"),
+    ("W_bend", "J", "bending strain work"),
+    ("W_shear", "J", "shear strain work"),
+    ("W_Cont", "J", "contact work"),
+    ("dE_k_stem", "J", "stem kinetic energy change"),
+    ("W_Damp", "J", "energy dissipated by bending damping"),
+    ("residual", "1", "energy-balance residual / E_in"),
+)
+assert len(SERIES_COLUMNS) == Y.N_SERIES
+
+
+def simulate(case: Case, params: ModelParams = ModelParams(), rule: GroupRule = GroupRule(),
+             series_dt: float = 0.0) -> CaseResult:
+    """Simulate ``case``; ``series_dt`` [s] > 0 also returns time histories sampled at
+    about that interval.  Raises ParameterError for a case above ``params.max_R_D``."""
+    case.check_ratio(params.max_R_D)
+    scene = build_scene(case, params, series_dt)
+    stem = scene.stem
+    contacts = np.full((params.max_contacts, Y.N_CONTACT_FIELDS), np.nan)
+    rec_every = int(scene.sc[Y.IN_REC_EVERY])
+    n_rec_max = scene.n_steps // rec_every + 2 if rec_every else 0
+    series = np.zeros((n_rec_max, Y.N_SERIES))
+    out = np.zeros(Y.N_OUT)
+    t0 = time.perf_counter()
+    n_rec = integrate(stem.conn, stem.node, scene.sc, contacts, series, out)
+    wall = time.perf_counter() - t0
+    hist = None
+    if rec_every:
+        hist = {name: series[:n_rec, k].copy() for k, (name, _, _) in enumerate(SERIES_COLUMNS)}
+    return build_result(case, params, rule, out, contacts, dt=scene.dt, M_Elast=stem.M_Elast,
+                        M_Rupt=stem.M_Rupt, wall_time=wall, series=hist)
+
+
+def warm_up() -> float:
+    """Compile (or load from the cache) the loop; returns the seconds it took."""
+    t0 = time.perf_counter()
+    simulate(Case(0.6, 0.6, 5.0), ModelParams(N=5, t_max=1e-3))
+    return time.perf_counter() - t0

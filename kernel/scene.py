@@ -1,0 +1,157 @@
+"""From a case and the model parameters to the plain arrays the numba loop runs on.
+
+The stem part depends only on D_t and the parameters, and a sweep has few stem diameters,
+so it is built once per (D_t, parameters) and reused (``functools.lru_cache``; both keys are
+frozen, hashable values).
+"""
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import layout as Y
+from .case import Case
+from .params import ModelParams
+from .stepsize import chain_gershgorin_rows, contact_tangent_bound, omega_max_bound, stable_dt
+
+
+@dataclass(frozen=True)
+class Stem:
+    """The discrete chain of one stem diameter (model share: half chain in the half model)."""
+
+    conn: np.ndarray          # (N_CONN_ROWS, n_conn), layout.C_*
+    node: np.ndarray          # (N_NODE_ROWS, n_nodes), layout.N_*
+    half: bool
+    contact_node: int
+    scale: float              # model -> full-stem factor for forces and energies
+    gershgorin_rows: np.ndarray
+    flexibility_soft: float   # [m/N] mid-span flexibility of the model, softest bending slope
+    settle_time: float        # [s]
+    M_Elast: float            # [N m]
+    M_Rupt: float             # [N m]
+    omega_1: float            # [rad/s] Euler-Bernoulli fundamental angular frequency
+
+
+@functools.lru_cache(maxsize=64)
+def build_stem(D_t: float, p: ModelParams) -> Stem:
+    """The chain of a stem of diameter ``D_t`` [m]: N nodes at spacing L/(N-1)."""
+    A = math.pi * D_t ** 2 / 4.0
+    I = math.pi * D_t ** 4 / 64.0
+    G = p.MOE / (2.0 * (1.0 + p.nu))
+    half = p.symmetry == "half"
+    mid = (p.N - 1) // 2
+    n_nodes = mid + 1 if half else p.N
+    x = np.linspace(0.0, p.L, p.N)[:n_nodes]
+    l = np.diff(x)
+    n_conn = n_nodes - 1
+
+    conn = np.empty((Y.N_CONN_ROWS, n_conn))
+    conn[Y.C_L] = l
+    conn[Y.C_KS] = p.kappa * G * A / l
+    conn[Y.C_KE] = p.MOE * I / l
+    conn[Y.C_KNL] = p.E_NL * I / l
+    conn[Y.C_KU] = p.E_Unld * I / l
+    M_Elast = p.sigma_Elast * I / (D_t / 2.0)
+    M_Rupt = p.sigma_Rupt * I / (D_t / 2.0)
+    conn[Y.C_ME] = M_Elast
+    conn[Y.C_MR] = M_Rupt
+    conn[Y.C_CD] = p.beta * conn[Y.C_KE]
+    conn[Y.C_X] = 0.5 * (x[:-1] + x[1:])
+
+    # Lumped masses: each node carries the half-lengths of its connections, so the end nodes
+    # (and, in the half model, the mid-span node, whose other half is the mirror) get half.
+    share = np.zeros(n_nodes)
+    share[:-1] += 0.5 * l
+    share[1:] += 0.5 * l
+    node = np.empty((Y.N_NODE_ROWS, n_nodes))
+    node[Y.N_M] = p.rho_t * A * share
+    node[Y.N_J] = p.rho_t * I * share
+    node[Y.N_X] = x
+    node[Y.N_INVM] = 1.0 / node[Y.N_M]
+    node[Y.N_INVM, 0] = 0.0                 # left support: w held
+    if not half:
+        node[Y.N_INVM, -1] = 0.0            # right support
+    contact_node = n_nodes - 1 if half else mid
+
+    rows = chain_gershgorin_rows(conn, node, half, contact_node)
+
+    # Mid-span flexibility by virtual work (the simply supported chain is statically
+    # determinate): a unit load at mid-span gives each connection the moment m_a and shear
+    # t_a of the beam, sampled at its centre.  Softest slope: k_NL (k_Elast when elastic).
+    k_soft = conn[Y.C_KE] if p.bending == "elastic" else conn[Y.C_KNL]
+    xc = conn[Y.C_X]
+    if half:
+        m_unit, t_unit = xc, np.ones(n_conn)         # the half model carries the whole unit load
+    else:
+        m_unit, t_unit = 0.5 * np.minimum(xc, p.L - xc), 0.5 * np.ones(n_conn)
+    flex = float(np.sum(m_unit ** 2 / k_soft + t_unit ** 2 / conn[Y.C_KS]))
+
+    e_free = p.MOE if p.bending == "elastic" else min(p.MOE, p.E_Unld)
+    omega_1 = (math.pi / p.L) ** 2 * math.sqrt(e_free * I / (p.rho_t * A))
+    return Stem(conn=conn, node=node, half=half, contact_node=contact_node,
+                scale=2.0 if half else 1.0, gershgorin_rows=rows, flexibility_soft=flex,
+                settle_time=p.settle_periods * 2.0 * math.pi / omega_1,
+                M_Elast=M_Elast, M_Rupt=M_Rupt, omega_1=omega_1)
+
+
+@dataclass(frozen=True)
+class Scene:
+    """Everything the loop needs for one case."""
+
+    stem: Stem
+    sc: np.ndarray            # (N_IN,), layout.IN_*
+    dt: float                 # [s]
+    n_steps: int
+    m_b: float                # full block mass [kg]
+    k_c: float                # full contact stiffness [N m^-1.5]
+    E_in: float               # impact energy [J]
+    omega_max: float          # [rad/s] bound used for dt
+
+
+def contact_stiffness(case: Case, p: ModelParams) -> float:
+    """k_c = (4/3) E_R sqrt(R) [N m^-1.5], sphere of radius D_b/2 on a stem of radius D_t/2."""
+    R = 1.0 / (2.0 / case.D_b + 2.0 / case.D_t)
+    E_R = 1.0 / ((1.0 - p.nu_1 ** 2) / p.E_R1 + (1.0 - p.nu_2 ** 2) / p.E_R2)
+    return 4.0 / 3.0 * E_R * math.sqrt(R)
+
+
+def build_scene(case: Case, p: ModelParams, series_dt: float = 0.0) -> Scene:
+    """Arrays and step for ``case``; ``series_dt`` [s] > 0 asks for time histories sampled
+    at about that interval (never finer than the step)."""
+    stem = build_stem(float(case.D_t), p)
+    m_b = p.rho_b * case.V_b
+    k_c = contact_stiffness(case, p)
+    crook = p.contact_unloading == "crook"
+    k_t = contact_tangent_bound(k_c, m_b, case.v_in, crook)
+    s = stem.scale
+    m_mid = stem.node[Y.N_M, stem.contact_node]
+    # The contact spring acts between the block and the mid node; in the half model both
+    # carry half (mass, stiffness), so the ratio and hence the frequency are unchanged.
+    omega = omega_max_bound(stem.gershgorin_rows, m_mid, k_t / s, m_b / s, stem.contact_node)
+    dt = stable_dt(omega, p.dt_safety, p.beta, p.damping == "implicit")
+    n_steps = int(math.ceil(p.t_max / dt))
+    rec_every = max(1, int(round(series_dt / dt))) if series_dt > 0 else 0
+
+    sc = np.zeros(Y.N_IN)
+    sc[Y.IN_DT] = dt
+    sc[Y.IN_NSTEPS] = n_steps
+    sc[Y.IN_MB] = m_b / s
+    sc[Y.IN_KC] = k_c / s
+    sc[Y.IN_VIN] = case.v_in
+    sc[Y.IN_CROOK] = 1.0 if crook else 0.0
+    sc[Y.IN_KEEP] = 1.0 if p.contact_memory == "keep" else 0.0
+    sc[Y.IN_ELASTIC] = 1.0 if p.bending == "elastic" else 0.0
+    sc[Y.IN_IMPLICIT] = 1.0 if p.damping == "implicit" else 0.0
+    sc[Y.IN_HALF] = 1.0 if stem.half else 0.0
+    sc[Y.IN_EARLY] = 1.0 if p.early_stop else 0.0
+    sc[Y.IN_SETTLE] = stem.settle_time
+    sc[Y.IN_FLEX] = stem.flexibility_soft
+    sc[Y.IN_RESID] = p.residual_limit
+    sc[Y.IN_SCALE] = s
+    sc[Y.IN_REC_EVERY] = rec_every
+    sc[Y.IN_IC] = stem.contact_node
+    return Scene(stem=stem, sc=sc, dt=dt, n_steps=n_steps, m_b=m_b, k_c=k_c,
+                 E_in=0.5 * m_b * case.v_in ** 2, omega_max=omega)
