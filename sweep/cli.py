@@ -1,0 +1,136 @@
+"""Command line: ``python -m sweep {run,case,grid,merge}`` (also the ``stemsweep`` script)."""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+
+from .options import describe_options
+
+EPILOG_OPTIONS = ("model options (--set NAME=VALUE, repeatable; SI units):\n"
+                  + describe_options())
+
+
+def _launcher_rank() -> int:
+    """This process's rank as the MPI launcher or Slurm tells it, before MPI starts (so a
+    usage error is printed once, not once per rank)."""
+    for var in ("PMI_RANK", "PMIX_RANK", "OMPI_COMM_WORLD_RANK", "SLURM_PROCID"):
+        if os.environ.get(var, "").isdigit():
+            return int(os.environ[var])
+    return 0
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with a one-line error and exit status 2, printed by rank 0 only."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        if _launcher_rank() == 0:
+            sys.stderr.write(f"{self.prog}: error: {message} (see --help)\n")
+        sys.exit(2)
+
+
+def _float(text: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+
+
+def build_parser() -> argparse.ArgumentParser:
+    top = _Parser(prog="stemsweep", description=(
+        "Rigid block impact at mid-span of a simply supported wooden stem "
+        "(discrete element model after Olmedo et al. 2020): one case, or the MPI sweep "
+        "over block diameter, stem diameter and impact velocity into one netCDF cube."),
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = top.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    fmt = argparse.RawDescriptionHelpFormatter
+
+    run = sub.add_parser("run", formatter_class=fmt, epilog=EPILOG_OPTIONS, help="the sweep",
+                         description=(
+        "Run the case grid over MPI ranks (mpiexec -n 2 python -m sweep run) and write the "
+        "results cube.  Finished cases are checkpointed every 2 s in OUT.parts/; an "
+        "interrupted run (signal, time limit, crash) continues with --resume.  Exit status: "
+        "0 cube written (failed cases are recorded, listed and do not fail the sweep), "
+        "2 bad input, 3 interrupted after checkpointing, 1 the sweep could not complete."))
+    run.add_argument("--grid", default="default", metavar="default|FILE.toml",
+                     help="the case grid: 'default' (MODEL.md section 8, 1386 cases) or a TOML "
+                          "file with a [grid] table (v_in, D_t, D_b or V_b, optional "
+                          "max_R_D) and an optional [model] table of options")
+    run.add_argument("--out", default="stemsweep-cube.nc", metavar="PATH.nc",
+                     help="the cube to write (default: %(default)s)")
+    run.add_argument("--resume", action="store_true",
+                     help="continue an interrupted run from OUT.parts/ (refused if its grid "
+                          "or options differ)")
+    run.add_argument("--force", action="store_true",
+                     help="overwrite OUT and discard any checkpoint")
+    run.add_argument("--set", action="extend", nargs="+", metavar="NAME=VALUE", default=[],
+                     help="change a model option (see the list below)")
+    run.add_argument("--part", metavar="K/N",
+                     help="compute only part K of N (every N-th kept case from the K-th), "
+                          "for job arrays; merge the parts with 'stemsweep merge'")
+    run.add_argument("--quiet", action="store_true", help="no progress line")
+
+    case = sub.add_parser("case", formatter_class=fmt, epilog=EPILOG_OPTIONS,
+                          help="simulate one case", description=(
+        "Simulate one impact and print a summary (or --json).  SI units: m, m/s."))
+    case.add_argument("--D_b", type=_float, required=True, metavar="M", help="block diameter [m]")
+    case.add_argument("--D_t", type=_float, required=True, metavar="M", help="stem diameter [m]")
+    case.add_argument("--v_in", type=_float, required=True, metavar="M_PER_S",
+                      help="impact velocity [m/s]")
+    case.add_argument("--set", action="extend", nargs="+", metavar="NAME=VALUE", default=[],
+                      help="change a model option (see the list below)")
+    case.add_argument("--json", action="store_true", help="print one JSON object")
+    case.add_argument("--series", metavar="FILE.nc",
+                      help="write the time histories (force, indentation, displacements, "
+                           "velocities, energy terms) to this netCDF file")
+    case.add_argument("--series-dt", type=_float, default=1e-4, metavar="S",
+                      help="sampling interval of --series [s] (default: %(default)s; never "
+                           "finer than the time step)")
+
+    grid = sub.add_parser("grid", help="show a grid without running it", description=(
+        "Print the case count and value ranges of a grid (default or FILE.toml)."))
+    grid.add_argument("file", nargs="?", default="default", metavar="FILE.toml")
+    grid.add_argument("--set", action="extend", nargs="+", metavar="NAME=VALUE", default=[])
+
+    merge = sub.add_parser("merge", help="merge part cubes of a job array into one cube",
+                           description=(
+        "Merge the cubes written by 'run --part K/N' (all N parts, same grid and options) "
+        "into the cube a single run would have written."))
+    merge.add_argument("parts", nargs="+", metavar="PART.nc")
+    merge.add_argument("--out", required=True, metavar="PATH.nc")
+    merge.add_argument("--force", action="store_true", help="overwrite OUT")
+    return top
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    if args.command == "run":
+        from .runner import run
+        return run(args)
+    if args.command == "case":
+        from .case_cmd import run_case
+        return run_case(args)
+    if args.command == "grid":
+        return _grid(args)
+    if args.command == "merge":
+        from .merge import merge_main
+        return merge_main(args)
+    return 2
+
+
+def _grid(args) -> int:
+    from dataclasses import replace
+
+    from kernel import ParameterError
+
+    from .grid import resolve_grid
+    from .options import build_options, parse_assignments
+    try:
+        g = resolve_grid(args.file, 4.0)
+        opts = build_options(g.model_overrides, parse_assignments(args.set))
+        g = replace(g, max_R_D=opts.model.max_R_D)
+    except ParameterError as e:
+        sys.stderr.write(f"stemsweep grid: error: {e}\n")
+        return 2
+    print(g.describe())
+    return 0

@@ -1,0 +1,159 @@
+"""The case grid: velocities x block diameters x stem diameters, minus D_b/D_t > max_R_D.
+
+The default is MODEL.md section 8 (11 x 11 x 13 values, 1386 cases kept).  A TOML file
+gives a ``[grid]`` table with arrays ``v_in``, ``D_t`` and ``D_b`` or ``V_b`` (SI units:
+m/s, m, m, m3), an optional ``max_R_D``, and an optional ``[model]`` table of options.
+Cell (i, j, k) of the cube is (v_in[i], D_b[j], D_t[k]); its flat index is
+``(i * n_Db + j) * n_Dt + k``.
+"""
+from __future__ import annotations
+
+import hashlib
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Optional
+
+import numpy as np
+
+from kernel import Case, ParameterError
+
+# the relative slack of kernel.Case.check_ratio, so grid and kernel agree on the boundary
+_R_D_SLACK = 1e-12
+
+
+@dataclass(frozen=True)
+class Grid:
+    """Coordinate values (ascending, SI) and the D_b/D_t limit."""
+
+    v_in: tuple[float, ...]
+    D_b: tuple[float, ...]
+    D_t: tuple[float, ...]
+    max_R_D: float
+    source: str = "default"
+    model_overrides: dict[str, Any] = field(default_factory=dict, compare=False, hash=False)
+
+    @property
+    def shape(self) -> tuple[int, int, int]:
+        return len(self.v_in), len(self.D_b), len(self.D_t)
+
+    @property
+    def size(self) -> int:
+        return math.prod(self.shape)
+
+    def kept_mask(self) -> np.ndarray:
+        """(n_v, n_Db, n_Dt) booleans: True where D_b/D_t <= max_R_D."""
+        r = np.asarray(self.D_b)[:, None] / np.asarray(self.D_t)[None, :]
+        keep2 = r <= self.max_R_D * (1.0 + _R_D_SLACK)
+        return np.broadcast_to(keep2, self.shape).copy()
+
+    def kept_indices(self) -> np.ndarray:
+        """Flat indices of the kept cells, ascending."""
+        return np.flatnonzero(self.kept_mask().ravel())
+
+    def case(self, flat: int) -> Case:
+        i, j, k = np.unravel_index(int(flat), self.shape)
+        return Case(D_b=self.D_b[j], D_t=self.D_t[k], v_in=self.v_in[i])
+
+    def digest(self) -> str:
+        """Short hash of the coordinate values and max_R_D."""
+        text = repr((self.v_in, self.D_b, self.D_t, self.max_R_D))
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+    def describe(self) -> str:
+        n_v, n_b, n_t = self.shape
+        kept = int(self.kept_mask().sum())
+        r = np.asarray(self.D_b)[:, None] / np.asarray(self.D_t)[None, :]
+        vb = [math.pi * d ** 3 / 6 for d in self.D_b]
+        return "\n".join([
+            f"grid: {self.source}",
+            f"  v_in: {n_v} values, {min(self.v_in):g} .. {max(self.v_in):g} m/s",
+            f"  D_b : {n_b} values, {min(self.D_b):.4g} .. {max(self.D_b):.4g} m "
+            f"(V_b {min(vb):.3g} .. {max(vb):.3g} m3)",
+            f"  D_t : {n_t} values, {min(self.D_t):.4g} .. {max(self.D_t):.4g} m",
+            f"  R_D = D_b/D_t: {r.min():.3g} .. {r.max():.3g}, kept where <= {self.max_R_D:g}",
+            f"  cells {self.size}, cases kept {kept}, excluded {self.size - kept}",
+        ])
+
+
+def default_grid(max_R_D: float = 4.0) -> Grid:
+    """MODEL.md section 8: v_in 5..30 step 2.5 m/s, D_t 0.20..0.80 step 0.05 m, 11 block
+    volumes 0.1..1.0 m3 with D_b = (6 V / pi)^(1/3)."""
+    v = tuple(float(x) for x in np.round(np.linspace(5.0, 30.0, 11), 12))
+    d_t = tuple(float(x) for x in np.round(np.linspace(0.20, 0.80, 13), 12))
+    vol = np.round(np.linspace(0.1, 1.0, 11), 12)
+    d_b = tuple(float(x) for x in (6.0 * vol / math.pi) ** (1.0 / 3.0))
+    return Grid(v_in=v, D_b=d_b, D_t=d_t, max_R_D=max_R_D)
+
+
+def _axis(table: dict, name: str, path: str) -> tuple[float, ...]:
+    raw = table[name]
+    if isinstance(raw, (int, float)) and not isinstance(raw, bool):
+        raw = [raw]
+    if not isinstance(raw, list) or not raw:
+        raise ParameterError(f"{path}: [grid] {name} must be a non-empty array of numbers")
+    values = []
+    for x in raw:
+        if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x) \
+                or x <= 0:
+            raise ParameterError(f"{path}: [grid] {name} value {x!r} must be a finite number > 0")
+        values.append(float(x))
+    values.sort()
+    if len(set(values)) != len(values):
+        raise ParameterError(f"{path}: [grid] {name} has repeated values")
+    return tuple(values)
+
+
+def load_grid(path: str, max_R_D_default: float = 4.0) -> Grid:
+    """Read a grid file (see the module docstring); ParameterError with the reason if not."""
+    p = Path(path)
+    try:
+        with p.open("rb") as f:
+            doc = tomllib.load(f)
+    except FileNotFoundError:
+        raise ParameterError(f"grid file {path!r} not found") from None
+    except OSError as e:
+        raise ParameterError(f"grid file {path!r} unreadable: {e.strerror}") from None
+    except tomllib.TOMLDecodeError as e:
+        raise ParameterError(f"grid file {path!r} is not valid TOML: {e}") from None
+    unknown_tables = set(doc) - {"grid", "model"}
+    if unknown_tables:
+        raise ParameterError(f"{path}: unknown table [{sorted(unknown_tables)[0]}] "
+                             "(expected [grid] and optionally [model])")
+    g = doc.get("grid")
+    if not isinstance(g, dict):
+        raise ParameterError(f"{path}: missing [grid] table")
+    unknown = set(g) - {"v_in", "D_t", "D_b", "V_b", "max_R_D"}
+    if unknown:
+        raise ParameterError(f"{path}: unknown key [grid] {sorted(unknown)[0]!r}")
+    for name in ("v_in", "D_t"):
+        if name not in g:
+            raise ParameterError(f"{path}: [grid] needs {name!r}")
+    if ("D_b" in g) == ("V_b" in g):
+        raise ParameterError(f"{path}: [grid] needs exactly one of 'D_b' or 'V_b'")
+    v_in = _axis(g, "v_in", path)
+    d_t = _axis(g, "D_t", path)
+    if "D_b" in g:
+        d_b = _axis(g, "D_b", path)
+    else:
+        d_b = tuple((6.0 * v / math.pi) ** (1.0 / 3.0) for v in _axis(g, "V_b", path))
+    model = doc.get("model", {})
+    if not isinstance(model, dict):
+        raise ParameterError(f"{path}: [model] must be a table of options")
+    max_r = g.get("max_R_D", model.get("max_R_D", max_R_D_default))
+    if isinstance(max_r, bool) or not isinstance(max_r, (int, float)) or \
+            not math.isfinite(max_r) or max_r <= 0:
+        raise ParameterError(f"{path}: [grid] max_R_D={max_r!r} must be a finite number > 0")
+    overrides = dict(model)
+    if "max_R_D" in g:
+        overrides["max_R_D"] = float(max_r)
+    return Grid(v_in=v_in, D_b=d_b, D_t=d_t, max_R_D=float(max_r), source=str(p),
+                model_overrides=overrides)
+
+
+def resolve_grid(spec: Optional[str], max_R_D: float) -> Grid:
+    """``default`` (or None) or a TOML path."""
+    if spec in (None, "default"):
+        return default_grid(max_R_D)
+    return load_grid(spec, max_R_D)

@@ -1,0 +1,73 @@
+"""Fixed-size per-case records: what ranks send, checkpoint and gather.
+
+A record is one row of a numpy structured array, built from the kernel's list of outputs
+(``kernel.result.SCALARS``), so it is exactly as large as the case's results.  Integer
+codes for status, group and zone are defined here once and reused as the cube's
+``flag_values``.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from kernel import CaseResult
+from kernel.layout import KERNEL_STATUSES
+from kernel.result import CONTACT_FIELDS, INTEGERS, SCALARS
+
+# status codes: the kernel's, then the sweep's own
+# pending: a kept case computed in another part of an array job (see --part)
+STATUSES = KERNEL_STATUSES + ("excluded", "failed", "pending")
+STATUS_CODE = {name: k for k, name in enumerate(STATUSES)}
+# group 0: cannot be told (or not simulated)
+GROUPS = ("none", "A", "B", "C")
+GROUP_CODE = {None: 0, "A": 1, "B": 2, "C": 3}
+# zone 0: not simulated
+ZONES = ("none", "elastic", "non_linear", "rupture")
+
+MESSAGE_BYTES = 160
+
+
+def record_dtype(max_contacts: int) -> np.dtype:
+    fields = [("case", np.int64), ("status", np.int8), ("group", np.int8), ("zone", np.int8)]
+    fields += [(name, np.int64) for name, _ in INTEGERS]
+    fields += [(name, np.float64) for name, _, _ in SCALARS]
+    fields += [("contacts", np.float64, (max_contacts, len(CONTACT_FIELDS)))]
+    fields += [("message", f"S{MESSAGE_BYTES}")]
+    return np.dtype(fields)
+
+
+def _encode(text: str) -> bytes:
+    raw = text.encode("utf-8", "replace")[:MESSAGE_BYTES]
+    return raw.decode("utf-8", "ignore").encode("utf-8")
+
+
+def from_result(flat: int, r: CaseResult, dtype: np.dtype) -> np.ndarray:
+    """A one-element record array for case ``flat``."""
+    rec = np.zeros(1, dtype=dtype)
+    rec["case"] = flat
+    rec["status"] = STATUS_CODE[r.status]
+    rec["group"] = GROUP_CODE[r.group]
+    rec["zone"] = r.zone
+    rec["n_contacts"] = r.n_contacts
+    rec["rupture_contact"] = r.rupture_contact
+    rec["steps"] = r.steps
+    rec["N"] = r.params.N
+    for name, _, _ in SCALARS:
+        rec[name] = r.values[name]
+    contacts = np.full(dtype["contacts"].shape, np.nan)
+    n = min(len(r.contacts), contacts.shape[0])
+    contacts[:n] = r.contacts[:n]
+    rec["contacts"] = contacts
+    rec["message"] = _encode(r.message)
+    return rec
+
+
+def failed(flat: int, message: str, dtype: np.dtype) -> np.ndarray:
+    """Record of a case whose simulation raised: status 'failed', outputs NaN."""
+    rec = np.zeros(1, dtype=dtype)
+    rec["case"] = flat
+    rec["status"] = STATUS_CODE["failed"]
+    for name, _, _ in SCALARS:
+        rec[name] = np.nan
+    rec["contacts"] = np.nan
+    rec["message"] = _encode(message)
+    return rec

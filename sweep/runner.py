@@ -1,0 +1,373 @@
+"""``sweep run``: validate on rank 0, compile once, hand out cases, checkpoint, gather, write.
+
+Exit status: 0 when the cube was written (cases whose kernel failed are recorded and
+listed, not fatal), 2 for bad input (found before any work, all ranks exit), 3 when
+interrupted by SIGTERM / SIGUSR1 / SIGINT after flushing the checkpoint (rerun with
+``--resume``), 1 when the sweep itself could not complete.
+"""
+from __future__ import annotations
+
+import datetime as _dt
+import os
+import signal
+import sys
+import time
+import uuid
+from collections import Counter
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Optional
+
+import numpy as np
+
+from kernel import ParameterError
+
+from . import checkpoint, records
+from .grid import Grid, resolve_grid
+from .options import Options, build_options, parse_assignments
+from .cube import CUBE_KIND
+from .version import code_version
+
+EXIT_BAD_INPUT = 2
+EXIT_INTERRUPTED = 3
+
+
+@dataclass(frozen=True)
+class Plan:
+    grid: Grid
+    options: Options
+    out: Path
+    parts: Path
+    todo: np.ndarray            # flat indices to compute in this run, in hand-out order
+    expected: np.ndarray        # flat indices this cube must hold when done
+    run_id: str
+    manifest: dict
+    part: Optional[tuple[int, int]]
+    started: str
+
+
+def parse_part(text: Optional[str]) -> Optional[tuple[int, int]]:
+    if text is None:
+        return None
+    k, sep, n = text.partition("/")
+    try:
+        k_i, n_i = int(k), int(n)
+    except ValueError:
+        raise ParameterError(f"--part {text!r}: expected K/N with integers, e.g. 0/4") from None
+    if not sep or n_i < 1 or not 0 <= k_i < n_i:
+        raise ParameterError(f"--part {text!r}: need 0 <= K < N")
+    return k_i, n_i
+
+
+def part_cases(kept: np.ndarray, part: Optional[tuple[int, int]]) -> np.ndarray:
+    """The kept cases of part K of N: every N-th, starting at K (strided, so each part gets
+    a similar mix of cheap and costly cases)."""
+    if part is None:
+        return kept
+    k, n = part
+    return kept[k::n]
+
+
+def hand_out_order(cases: np.ndarray) -> np.ndarray:
+    """Order in which cases are handed out.  Neighbouring cells cost alike (same stem, near
+    velocities), so a fixed stride scatters each chunk over the grid and keeps chunk costs
+    similar; the order is deterministic (results do not depend on it anyway)."""
+    n = len(cases)
+    if n < 3:
+        return cases
+    stride = next(s for s in range(max(2, int(n ** 0.5)), n + 1) if np.gcd(s, n) == 1)
+    return cases[(np.arange(n) * stride) % n]
+
+
+def _check_output(out: Path, resume: bool, force: bool) -> None:
+    parent = out.parent if str(out.parent) else Path(".")
+    if not parent.is_dir():
+        raise ParameterError(f"--out {out}: directory {parent} does not exist")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise ParameterError(f"--out {out}: directory {parent} is not writable")
+    if out.exists() and out.is_dir():
+        raise ParameterError(f"--out {out}: is a directory")
+    if out.exists() and not (resume or force):
+        raise ParameterError(f"--out {out} exists: pass --force to overwrite it or --resume "
+                             "to continue the run that made it")
+    parts = checkpoint.parts_dir(out)
+    if parts.exists() and not (resume or force):
+        raise ParameterError(f"an interrupted run's checkpoint is at {parts}: pass --resume "
+                             "to continue it or --force to discard it")
+
+
+def prepare(args, size: int) -> tuple[Plan, np.ndarray, Optional[str]]:
+    """Rank 0: validate everything and plan the run.  Returns the plan, the records
+    already finished (resume) and, when there is nothing to do, the reason."""
+    grid = resolve_grid(args.grid, 4.0)
+    options = build_options(grid.model_overrides, parse_assignments(args.set or []))
+    grid = replace(grid, max_R_D=options.model.max_R_D)
+    part = parse_part(args.part)
+    out = Path(args.out)
+    _check_output(out, args.resume, args.force)
+    kept = grid.kept_indices()
+    expected = part_cases(kept, part)
+    if len(expected) == 0:
+        raise ParameterError("the grid holds no case with D_b/D_t <= max_R_D"
+                             + (" in this part" if part else ""))
+    dtype = records.record_dtype(options.model.max_contacts)
+    manifest = {
+        "grid_digest": grid.digest() + (f"-part{part[0]}of{part[1]}" if part else ""),
+        "options_digest": options.digest(),
+        "record_dtype": str(dtype.descr),
+        "grid_source": grid.source,
+        "cases": int(len(expected)),
+    }
+    parts = checkpoint.parts_dir(out)
+    done = np.zeros(0, dtype=dtype)
+    if args.force:
+        checkpoint.remove(parts)
+        if out.exists():
+            out.unlink()
+    elif args.resume:
+        if parts.exists():
+            done = checkpoint.load(parts, manifest, dtype)
+        elif out.exists():
+            return (Plan(grid, options, out, parts, np.zeros(0, np.int64), expected, "", manifest,
+                         part, ""), done,
+                    _finished_cube_reason(out, manifest))
+    done = done[np.isin(done["case"], expected)]
+    todo = np.setdiff1d(expected, done["case"])
+    if not parts.exists():
+        checkpoint.create(parts, manifest)
+    run_id = _dt.datetime.now().strftime("%Y%m%dT%H%M%S") + "-" + uuid.uuid4().hex[:6]
+    started = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+    return (Plan(grid, options, out, parts, hand_out_order(todo), expected, run_id, manifest,
+                 part, started), done, None)
+
+
+def _finished_cube_reason(out: Path, manifest: dict) -> str:
+    import xarray as xr
+    try:
+        with xr.open_dataset(out) as ds:
+            same = (ds.attrs.get("grid_digest") == manifest["grid_digest"]
+                    and ds.attrs.get("options_digest") == manifest["options_digest"])
+    except Exception as e:  # unreadable: not ours to overwrite silently
+        raise ParameterError(f"--resume: {out} exists but cannot be read ({e}); "
+                             "use --force to overwrite it") from None
+    if not same:
+        raise ParameterError(f"--resume: {out} was made with another grid or other options; "
+                             "use --force to overwrite it")
+    return f"{out} is complete already; nothing to resume"
+
+
+class _Interrupt:
+    """Turns SIGTERM / SIGUSR1 / SIGINT into a flag checked between cases."""
+
+    def __init__(self) -> None:
+        self.signal: Optional[int] = None
+        for sig in (signal.SIGTERM, signal.SIGUSR1, signal.SIGINT):
+            signal.signal(sig, self._handle)
+
+    def _handle(self, signum, frame) -> None:
+        self.signal = signum
+
+    def __call__(self) -> bool:
+        return self.signal is not None
+
+
+def run(args) -> int:
+    from mpi4py import MPI
+
+    comm = MPI.COMM_WORLD
+    rank, size = comm.Get_rank(), comm.Get_size()
+    t_start = time.perf_counter()
+    interrupted = _Interrupt()
+
+    payload = None
+    if rank == 0:
+        try:
+            plan, done, nothing = prepare(args, size)
+            payload = ("ok", plan, nothing)
+        except ParameterError as e:
+            payload = ("error", str(e), None)
+        except Exception as e:  # an unexpected failure must not leave the others waiting
+            payload = ("error", f"{type(e).__name__}: {e}", None)
+    kind, plan, nothing = comm.bcast(payload, root=0)
+    if kind == "error":
+        if rank == 0:
+            sys.stderr.write(f"stemsweep run: error: {plan}\n")
+        return EXIT_BAD_INPUT
+    if nothing:
+        if rank == 0:
+            print(f"stemsweep run: {nothing}")
+        return 0
+
+    try:
+        return _run_planned(comm, plan, done if rank == 0 else None, interrupted, t_start,
+                            quiet=args.quiet)
+    except Exception as e:
+        sys.stderr.write(f"stemsweep run: rank {rank}: {type(e).__name__}: {e}\n")
+        sys.stderr.flush()
+        comm.Abort(1)
+        return 1
+
+
+def _run_planned(comm, plan: Plan, done: Optional[np.ndarray], interrupted: _Interrupt,
+                 t_start: float, quiet: bool) -> int:
+    from kernel import simulate, warm_up
+
+    from . import schedule
+    from .progress import Progress
+
+    rank, size = comm.Get_rank(), comm.Get_size()
+    opts = plan.options
+    dtype = records.record_dtype(opts.model.max_contacts)
+
+    # Compile once: rank 0 compiles (or loads) first, the others then load from the cache.
+    t0 = time.perf_counter()
+    if rank == 0:
+        warm_up()
+    comm.Barrier()
+    if rank != 0:
+        warm_up()
+    compile_s = time.perf_counter() - t0
+    comm.Barrier()
+
+    writer = checkpoint.PartWriter(plan.parts, plan.run_id, rank, dtype)
+    mine: list[np.ndarray] = []
+    busy = [0.0]
+
+    def run_case(flat: int) -> None:
+        t = time.perf_counter()
+        try:
+            r = simulate(plan.grid.case(flat), opts.model, opts.rule)
+            rec = records.from_result(flat, r, dtype)
+        except Exception as e:  # recorded, reported at the end; the sweep goes on
+            rec = records.failed(flat, f"{type(e).__name__}: {e}", dtype)
+        mine.append(rec)
+        writer.add(rec)
+        busy[0] += time.perf_counter() - t
+
+    n_before = 0 if done is None else len(done)
+    total = len(plan.expected)
+    t_work = time.perf_counter()
+    if rank == 0:
+        progress = None if quiet else Progress(total)
+        if progress:
+            progress.update(n_before)
+        report = (lambda k: progress.update(n_before + k)) if progress else (lambda k: None)
+        finished = schedule.serve(comm, plan.todo, run_case, interrupted, report)
+        if progress:
+            progress.finish()
+    else:
+        finished = schedule.work(comm, run_case, interrupted)
+    writer.flush()
+    span = time.perf_counter() - t_work
+
+    if not finished or interrupted():
+        if rank == 0:
+            sys.stderr.write(f"stemsweep run: interrupted (signal {interrupted.signal}); "
+                             f"finished cases are checkpointed in {plan.parts}; rerun with "
+                             "--resume to continue\n")
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(EXIT_INTERRUPTED)
+
+    local = np.concatenate(mine) if mine else np.zeros(0, dtype=dtype)
+    gathered = comm.gather(local, root=0)
+    stats = comm.gather((len(local), busy[0], compile_s), root=0)
+    if rank != 0:
+        return 0
+
+    allrec = np.concatenate([done] + gathered)
+    _, first = np.unique(allrec["case"], return_index=True)
+    allrec = allrec[first]
+    missing = np.setdiff1d(plan.expected, allrec["case"])
+    if len(missing):
+        raise RuntimeError(f"{len(missing)} cases have no record (first: {missing[:5]})")
+    if plan.part is not None:
+        allrec = _with_pending(plan, allrec, dtype)
+    ended = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+    from .cube import build_cube
+    from .ncfile import write_netcdf
+    ds = build_cube(plan.grid, allrec, cube_attributes(plan, size, ended))
+    write_netcdf(ds, plan.out)
+    checkpoint.remove(plan.parts)
+    wall = time.perf_counter() - t_start
+    print(summary(plan, allrec, stats, n_before, wall, span, size))
+    return 0
+
+
+def _with_pending(plan: Plan, allrec: np.ndarray, dtype: np.dtype) -> np.ndarray:
+    """A part cube holds every kept case; those of other parts are 'pending'."""
+    others = np.setdiff1d(plan.grid.kept_indices(), plan.expected)
+    pend = np.zeros(len(others), dtype=dtype)
+    pend["case"] = others
+    pend["status"] = records.STATUS_CODE["pending"]
+    from kernel.result import SCALARS
+    for name, _, _ in SCALARS:
+        pend[name] = np.nan
+    pend["contacts"] = np.nan
+    pend["message"] = b"pending: computed in another part"
+    return np.concatenate([allrec, pend])
+
+
+def cube_attributes(plan: Plan, size: int, ended: str) -> dict:
+    version, commit = code_version()
+    g = plan.grid
+    attrs = {
+        "Conventions": "CF-1.10",
+        "title": "stemsweep: rigid block impact at mid-span of a simply supported wooden stem",
+        "source": f"stemsweep {version} discrete stem-contact model (MODEL.md)",
+        "references": "Olmedo et al., Eur. J. Environ. Civ. Eng. 24(9) 2020, hal-01824003",
+        "kind": CUBE_KIND,
+        "code_version": version,
+        "git_commit": commit or "unknown",
+        "mpi_ranks": size,
+        "start_time": plan.started,
+        "end_time": ended,
+        "history": f"{ended}: {' '.join(sys.argv)} (ranks: {size})",
+        "grid_source": g.source,
+        "grid_v_in": np.asarray(g.v_in),
+        "grid_D_b": np.asarray(g.D_b),
+        "grid_D_t": np.asarray(g.D_t),
+        "grid_max_R_D": g.max_R_D,
+        "grid_digest": plan.manifest["grid_digest"],
+        "options_digest": plan.manifest["options_digest"],
+        "cases": len(g.kept_indices()),
+        "part": f"{plan.part[0]}/{plan.part[1]}" if plan.part else "all",
+    }
+    from .options import all_option_specs
+    specs = all_option_specs()
+    for name, value in plan.options.as_dict().items():
+        attrs[f"option_{name}"] = value
+        unit = specs[name]["unit"]
+        if unit:
+            attrs[f"option_{name}_units"] = unit
+    return attrs
+
+
+def summary(plan: Plan, allrec: np.ndarray, stats, n_before: int, wall: float, span: float,
+            size: int) -> str:
+    st = Counter(records.STATUSES[s] for s in allrec["status"])
+    gr = Counter(records.GROUPS[g] for g in allrec["group"][allrec["status"] <= 1])
+    zo = Counter(records.ZONES[z] for z in allrec["zone"][allrec["status"] <= 1])
+    computed = sum(s[0] for s in stats)
+    busy = [s[1] for s in stats]
+    eff = sum(busy) / (size * span) if span > 0 else float("nan")
+    lines = [f"wrote {plan.out}: {len(plan.expected)} cases"
+             + (f" ({n_before} from the checkpoint)" if n_before else ""),
+             "  status: " + ", ".join(f"{k} {st[k]}" for k in records.STATUSES if st[k]),
+             "  group:  " + ", ".join(f"{k} {gr[k]}" for k in records.GROUPS if gr[k]),
+             "  zone:   " + ", ".join(f"{k} {zo[k]}" for k in records.ZONES if zo[k]),
+             f"  wall {wall:.2f} s (compile/load {max(s[2] for s in stats):.2f} s, cases "
+             f"{span:.2f} s), {computed / span if span > 0 else 0:.1f} cases/s on {size} rank(s)",
+             f"  load balance: busy {min(busy):.2f}..{max(busy):.2f} s per rank, "
+             f"parallel efficiency {100 * eff:.1f} %",
+             f"  cases per rank: {', '.join(str(s[0]) for s in stats)}"]
+    bad = allrec[np.isin(allrec["status"], [records.STATUS_CODE["failed"],
+                                            records.STATUS_CODE["unstable"],
+                                            records.STATUS_CODE["unresolved"]])]
+    for rec in bad[:10]:
+        c = plan.grid.case(int(rec["case"]))
+        lines.append(f"  ! {records.STATUSES[rec['status']]} D_b={c.D_b:.4g} D_t={c.D_t:.4g} "
+                     f"v_in={c.v_in:g}: {rec['message'].decode()}")
+    if len(bad) > 10:
+        lines.append(f"  ! ... {len(bad) - 10} more")
+    return "\n".join(lines)

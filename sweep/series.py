@@ -1,0 +1,43 @@
+"""Time histories of one case -> a netCDF file readable by ``xarray.open_dataset``."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from kernel import SERIES_COLUMNS, CaseResult
+from kernel.result import CONTACT_FIELDS
+
+from .cube import _attr_value
+from .ncfile import write_netcdf
+
+
+def series_dataset(r: CaseResult):
+    import xarray as xr
+
+    if r.series is None:
+        raise ValueError("the result holds no series (simulate with series_dt > 0)")
+    t = r.series["t"]
+    data = {name: ("time", r.series[name], {"units": units, "long_name": long_name})
+            for name, units, long_name in SERIES_COLUMNS[1:]}
+    for k, (name, units, long_name) in enumerate(CONTACT_FIELDS):
+        data[f"contact_{name}"] = ("contact", np.asarray(r.contacts[:, k], dtype=float),
+                                   {"units": units, "long_name": long_name})
+    ds = xr.Dataset(data, coords={
+        "time": ("time", t, {"units": "s", "long_name": SERIES_COLUMNS[0][2]}),
+        "contact": ("contact", np.arange(1, len(r.contacts) + 1, dtype=np.int32),
+                    {"units": "1", "long_name": "contact number, in time order"})})
+    rec = r.to_dict()
+    attrs = {"Conventions": "CF-1.10", "kind": "stemsweep case series",
+             "title": "time histories of one stemsweep impact"}
+    for key in ("D_b", "D_t", "v_in", "R_D", "V_b", "status", "group", "zone", "n_contacts",
+                "t_c", "v_out", "dp_norm", "F_max", "M_max", "M_Elast", "M_Rupt", "dt", "message"):
+        attrs[key] = _attr_value(rec[key])
+    for name, value in rec["options"].items():
+        attrs[f"option_{name}"] = _attr_value(value)
+    ds.attrs.update(attrs)
+    return ds
+
+
+def write_series(r: CaseResult, path: Path) -> None:
+    write_netcdf(series_dataset(r), path)

@@ -1,0 +1,28 @@
+"""Code version and git commit, for the cube's attributes."""
+from __future__ import annotations
+
+import subprocess
+from importlib import metadata
+from pathlib import Path
+from typing import Optional
+
+
+def code_version() -> tuple[str, Optional[str]]:
+    """(package version, git commit with '-dirty' if the tree has changes, or None)."""
+    try:
+        version = metadata.version("stemsweep")
+    except metadata.PackageNotFoundError:
+        version = "unknown"
+    root = Path(__file__).resolve().parent.parent
+    try:
+        commit = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"],
+                                capture_output=True, text=True, timeout=5)
+        if commit.returncode != 0:
+            return version, None
+        dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain",
+                                "--untracked-files=no"], capture_output=True, text=True,
+                               timeout=5)
+        suffix = "-dirty" if dirty.stdout.strip() else ""
+        return version, commit.stdout.strip() + suffix
+    except (OSError, subprocess.SubprocessError):
+        return version, None
