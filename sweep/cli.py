@@ -48,7 +48,7 @@ def build_parser() -> argparse.ArgumentParser:
     run = sub.add_parser("run", formatter_class=fmt, epilog=EPILOG_OPTIONS, help="the sweep",
                          description=(
         "Run the case grid over MPI ranks (mpiexec -n 2 python -m sweep run) and write the "
-        "results cube.  Finished cases are checkpointed every 2 s in OUT.parts/; an "
+        "results cube.  Finished cases are checkpointed in OUT.parts/; an "
         "interrupted run (signal, time limit, crash) continues with --resume.  Exit status: "
         "0 cube written (failed cases are recorded, listed and do not fail the sweep), "
         "2 bad input, 3 interrupted after checkpointing, 1 the sweep could not complete."))
@@ -68,6 +68,9 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--part", metavar="K/N",
                      help="compute only part K of N (every N-th kept case from the K-th), "
                           "for job arrays; merge the parts with 'stemsweep merge'")
+    run.add_argument("--checkpoint-every", type=_float, default=2.0, metavar="S",
+                     help="flush finished cases to the checkpoint at least this often [s] "
+                          "(default: %(default)s)")
     run.add_argument("--quiet", action="store_true", help="no progress line")
 
     case = sub.add_parser("case", formatter_class=fmt, epilog=EPILOG_OPTIONS,

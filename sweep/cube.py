@@ -90,3 +90,24 @@ def build_cube(grid: Grid, records: np.ndarray, attrs: dict[str, Any]):
     ds = xr.Dataset(data_vars=data_vars, coords=coords)
     ds.attrs.update({k: _attr_value(v) for k, v in attrs.items()})
     return ds
+
+
+def records_from_cube(ds, dtype: np.dtype, statuses: tuple[str, ...]) -> np.ndarray:
+    """The records of the cells of ``ds`` whose status is one of ``statuses`` (the inverse
+    of ``build_cube`` for those cells)."""
+    codes = [STATUS_CODE[s] for s in statuses]
+    status = ds["status"].values.ravel()
+    idx = np.flatnonzero(np.isin(status, codes))
+    rec = np.zeros(len(idx), dtype=dtype)
+    rec["case"] = idx
+    for name in ("status", "group", "zone") + tuple(n for n, _ in INTEGERS):
+        rec[name] = ds[name].values.ravel()[idx]
+    for name, _, _ in SCALARS:
+        rec[name] = ds[name].values.ravel()[idx]
+    max_c = dtype["contacts"].shape[0]
+    contacts = np.stack([ds[f"contact_{name}"].values.reshape(-1, max_c)[idx]
+                         for name, _, _ in CONTACT_FIELDS], axis=-1)
+    rec["contacts"] = contacts
+    rec["message"] = [str(m).encode("utf-8")[:dtype["message"].itemsize]
+                      for m in ds["message"].values.ravel()[idx]]
+    return rec

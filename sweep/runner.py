@@ -103,6 +103,8 @@ def prepare(args, size: int) -> tuple[Plan, np.ndarray, Optional[str]]:
     options = build_options(grid.model_overrides, parse_assignments(args.set or []))
     grid = replace(grid, max_R_D=options.model.max_R_D)
     part = parse_part(args.part)
+    if not (args.checkpoint_every > 0 and args.checkpoint_every < float("inf")):
+        raise ParameterError(f"--checkpoint-every {args.checkpoint_every!r}: must be > 0 s")
     out = Path(args.out)
     _check_output(out, args.resume, args.force)
     kept = grid.kept_indices()
@@ -200,7 +202,7 @@ def run(args) -> int:
 
     try:
         return _run_planned(comm, plan, done if rank == 0 else None, interrupted, t_start,
-                            quiet=args.quiet)
+                            quiet=args.quiet, flush_every=args.checkpoint_every)
     except Exception as e:
         sys.stderr.write(f"stemsweep run: rank {rank}: {type(e).__name__}: {e}\n")
         sys.stderr.flush()
@@ -209,7 +211,7 @@ def run(args) -> int:
 
 
 def _run_planned(comm, plan: Plan, done: Optional[np.ndarray], interrupted: _Interrupt,
-                 t_start: float, quiet: bool) -> int:
+                 t_start: float, quiet: bool, flush_every: float) -> int:
     from kernel import simulate, warm_up
 
     from . import schedule
@@ -229,7 +231,7 @@ def _run_planned(comm, plan: Plan, done: Optional[np.ndarray], interrupted: _Int
     compile_s = time.perf_counter() - t0
     comm.Barrier()
 
-    writer = checkpoint.PartWriter(plan.parts, plan.run_id, rank, dtype)
+    writer = checkpoint.PartWriter(plan.parts, plan.run_id, rank, dtype, flush_every)
     mine: list[np.ndarray] = []
     busy = [0.0]
 
@@ -322,7 +324,7 @@ def cube_attributes(plan: Plan, size: int, ended: str) -> dict:
         "mpi_ranks": size,
         "start_time": plan.started,
         "end_time": ended,
-        "history": f"{ended}: {' '.join(sys.argv)} (ranks: {size})",
+        "history": f"{ended}: stemsweep {' '.join(sys.argv[1:])} (ranks: {size})",
         "grid_source": g.source,
         "grid_v_in": np.asarray(g.v_in),
         "grid_D_b": np.asarray(g.D_b),

@@ -1,0 +1,102 @@
+"""``sweep merge``: the part cubes of a job array (``run --part K/N``) -> one cube.
+
+The parts must come from the same grid and options and cover parts 0 .. N-1 once each.
+The merged cube is built by the same code from the same records as a single run's cube,
+so its data are bit-identical to it; only the run attributes (times, ranks, history)
+differ.
+"""
+from __future__ import annotations
+
+import datetime as _dt
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from kernel import ParameterError
+
+from . import records
+from .cube import CUBE_KIND, build_cube, records_from_cube
+from .grid import Grid
+from .ncfile import write_netcdf
+
+SIMULATED = ("ok", "ruptured", "unresolved", "unstable", "failed")
+
+
+def _grid_of(ds) -> Grid:
+    return Grid(v_in=tuple(float(x) for x in ds.attrs["grid_v_in"]),
+                D_b=tuple(float(x) for x in ds.attrs["grid_D_b"]),
+                D_t=tuple(float(x) for x in ds.attrs["grid_D_t"]),
+                max_R_D=float(ds.attrs["grid_max_R_D"]), source=str(ds.attrs["grid_source"]))
+
+
+def merge(paths: list[Path]):
+    import xarray as xr
+
+    parts = {}
+    first = None
+    for path in paths:
+        try:
+            ds = xr.open_dataset(path)
+        except (OSError, ValueError) as e:
+            raise ParameterError(f"{path}: not a readable netCDF file ({e})") from None
+        if ds.attrs.get("kind") != CUBE_KIND:
+            raise ParameterError(f"{path}: not a stemsweep cube")
+        part = str(ds.attrs.get("part", ""))
+        k, _, n = part.partition("/")
+        if not (k.isdigit() and n.isdigit()):
+            raise ParameterError(f"{path}: not a part cube (part = {part!r}); "
+                                 "made by 'run --part K/N'")
+        key = (int(k), int(n))
+        if first is None:
+            first = ds
+        base = str(first.attrs["grid_digest"]).split("-part")[0]
+        if str(ds.attrs["grid_digest"]).split("-part")[0] != base or \
+                ds.attrs["options_digest"] != first.attrs["options_digest"]:
+            raise ParameterError(f"{path}: made with another grid or other options than "
+                                 f"{paths[0]}")
+        if key in parts:
+            raise ParameterError(f"{path}: part {part} given twice")
+        parts[key] = ds
+    n_parts = {n for _, n in parts}
+    if len(n_parts) != 1:
+        raise ParameterError(f"parts of different splits: {sorted(parts)}")
+    n = n_parts.pop()
+    missing = sorted(set(range(n)) - {k for k, _ in parts})
+    if missing:
+        raise ParameterError(f"missing part(s) {', '.join(f'{k}/{n}' for k in missing)}")
+    grid = _grid_of(first)
+    dtype = records.record_dtype(first.sizes["contact"])
+    allrec = np.concatenate([records_from_cube(ds, dtype, SIMULATED) for ds in parts.values()])
+    expected = grid.kept_indices()
+    if len(allrec) != len(expected) or not np.array_equal(np.sort(allrec["case"]), expected):
+        raise ParameterError("the parts do not cover every kept case exactly once")
+    attrs = dict(first.attrs)
+    now = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+    attrs.update(part="all", grid_digest=base,
+                 start_time=min(str(ds.attrs["start_time"]) for ds in parts.values()),
+                 end_time=now,
+                 mpi_ranks=int(sum(int(ds.attrs["mpi_ranks"]) for ds in parts.values())),
+                 history="\n".join([f"{now}: stemsweep merge of {n} parts"] +
+                                   [str(ds.attrs["history"]) for ds in parts.values()]))
+    merged = build_cube(grid, allrec, attrs)
+    for ds in parts.values():
+        ds.close()
+    return merged
+
+
+def merge_main(args) -> int:
+    out = Path(args.out)
+    try:
+        if out.exists() and not args.force:
+            raise ParameterError(f"--out {out} exists: pass --force to overwrite it")
+        if not out.resolve().parent.is_dir():
+            raise ParameterError(f"--out {out}: directory does not exist")
+        ds = merge([Path(p) for p in args.parts])
+    except ParameterError as e:
+        sys.stderr.write(f"stemsweep merge: error: {e}\n")
+        return 2
+    write_netcdf(ds, out)
+    print(f"wrote {out}: {int((ds['status'] != records.STATUS_CODE['excluded']).sum())} "
+          f"cases from {len(args.parts)} parts")
+    return 0
