@@ -73,6 +73,9 @@ def integrate(conn, node, sc, contacts, series, out):
     scale = sc[Y.IN_SCALE]
     rec_every = int(sc[Y.IN_REC_EVERY])
     ic = int(sc[Y.IN_IC])
+    mid_est = sc[Y.IN_MID_EST] > 0.5
+    mw_near = sc[Y.IN_MW_NEAR]
+    mw_far = sc[Y.IN_MW_FAR]
 
     nn = node.shape[1]
     na = nn - 1
@@ -94,6 +97,8 @@ def integrate(conn, node, sc, contacts, series, out):
     invm = node[Y.N_INVM]
     J = node[Y.N_J]
     k_soft = ke if elastic else knl
+    x_mid = node[Y.N_X, ic]
+    m_mid_prev = 0.0
 
     w = np.zeros(nn)
     th = np.zeros(nn)
@@ -182,9 +187,12 @@ def integrate(conn, node, sc, contacts, series, out):
             fth[i] = 0.0
 
         # ---- connections at x_n: bending and shear
-        rupt_a = -1
+        rupt = False
         rupt_ratio = 1.0
         rupt_m_old = 0.0
+        rupt_m_new = 0.0
+        rupt_mr = 0.0
+        rupt_x = 0.0
         for a in range(na):
             i = a
             j = a + 1
@@ -216,8 +224,31 @@ def integrate(conn, node, sc, contacts, series, out):
                 t_peak = t
             if not elastic and am >= rupt_ratio * mr[a]:
                 rupt_ratio = am / mr[a]
-                rupt_a = a
+                rupt = True
                 rupt_m_old = abs(m_old)
+                rupt_m_new = am
+                rupt_mr = mr[a]
+                rupt_x = xc[a]
+        if mid_est:
+            # the moment at the mid-span node, extrapolated from the connections nearest the
+            # load (moments are sampled half a segment away from it); both sides in the full
+            # model, one side and its mirror in the half model
+            m_mid = mw_near * M[ic - 1] + mw_far * M[ic - 2]
+            if not half:
+                m_mid = 0.5 * (m_mid + mw_near * M[ic] + mw_far * M[ic + 1])
+            am = abs(m_mid)
+            if am > M_max:
+                M_max = am
+                x_M_max = x_mid
+                t_peak = t
+            if not elastic and am >= rupt_ratio * mr[ic - 1]:
+                rupt_ratio = am / mr[ic - 1]
+                rupt = True
+                rupt_m_old = abs(m_mid_prev)
+                rupt_m_new = am
+                rupt_mr = mr[ic - 1]
+                rupt_x = x_mid
+            m_mid_prev = m_mid
 
         # ---- contact at x_n
         alpha = y_b - w[ic]
@@ -354,7 +385,7 @@ def integrate(conn, node, sc, contacts, series, out):
             v_out = vb_sync
             break
 
-        if ended or rupt_a >= 0 or (n == n_steps and in_contact):
+        if ended or rupt or (n == n_steps and in_contact):
             e_rec = 0.0
             for a in range(na):
                 k_in = ke[a] if (elastic or not yielded[a]) else ku[a]
@@ -367,17 +398,17 @@ def integrate(conn, node, sc, contacts, series, out):
             snap[5] = W_damp
             snap[6] = e_rec
 
-        if rupt_a >= 0:
-            m_new_abs = abs(M[rupt_a])
+        if rupt:
+            # the instant |M| crossed M_Rupt, by linear interpolation over the step
             frac = 1.0
-            if m_new_abs > rupt_m_old:
-                frac = (mr[rupt_a] - rupt_m_old) / (m_new_abs - rupt_m_old)
+            if rupt_m_new > rupt_m_old:
+                frac = (rupt_mr - rupt_m_old) / (rupt_m_new - rupt_m_old)
                 frac = min(max(frac, 0.0), 1.0)
             t_rupt = t - h + frac * h if n > 0 else t
             v_out = vb_sync_prev + frac * (vb_sync - vb_sync_prev)
-            M_max = mr[rupt_a]
-            x_M_max = xc[rupt_a]
-            x_rupt = xc[rupt_a]
+            M_max = rupt_mr
+            x_M_max = rupt_x
+            x_rupt = rupt_x
             status = Y.STATUS_RUPTURED
             if in_contact:
                 rupt_contact = n_c

@@ -43,7 +43,10 @@ IN_RESID = 13        # residual limit [1]
 IN_SCALE = 14        # model -> full-stem factor for forces and energies (2 in the half model)
 IN_REC_EVERY = 15    # record the series every this many steps (0: no series)
 IN_IC = 16           # index of the contact (mid-span) node
-N_IN = 17
+IN_MID_EST = 17      # 1: include the extrapolated mid-span moment in M_max and the rupture test
+IN_MW_NEAR = 18      # M_mid = IN_MW_NEAR * M(nearest connection) + IN_MW_FAR * M(next one), each side
+IN_MW_FAR = 19
+N_IN = 20
 
 # --- scalar outputs: out[slot]; forces and energies are full-stem values
 O_STATUS = 0         # status code (STATUS_*)

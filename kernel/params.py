@@ -62,6 +62,11 @@ class ModelParams:
         "implicit", "", "time treatment of the bending damping: implicit = centred "
         "(Crank-Nicolson) damping force, stable at the undamped step; explicit = lagged "
         "damping force, needs a step about 20x smaller at N = 81", ("implicit", "explicit"))
+    moment_estimate: str = _opt(
+        "midspan", "", "where |M| is checked against M_Elast and M_Rupt: connections = at the "
+        "connection centres only (half a segment from the load, so M_max converges at first "
+        "order); midspan = also at the mid-span node, extrapolated linearly from the two "
+        "connections nearest the load on each side (second order)", ("midspan", "connections"))
     dt_safety: float = _opt(
         0.9, "1", "time step as a fraction of the stability limit derived from the stiffest "
         "connection, node and contact tangent stiffness")

@@ -9,6 +9,7 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass
+from typing import Optional
 
 import numpy as np
 
@@ -33,6 +34,7 @@ class Stem:
     M_Elast: float            # [N m]
     M_Rupt: float             # [N m]
     omega_1: float            # [rad/s] Euler-Bernoulli fundamental angular frequency
+    mid_weights: Optional[tuple[float, float]]   # mid-span moment extrapolation, or None
 
 
 @functools.lru_cache(maxsize=64)
@@ -89,12 +91,20 @@ def build_stem(D_t: float, p: ModelParams) -> Stem:
         m_unit, t_unit = 0.5 * np.minimum(xc, p.L - xc), 0.5 * np.ones(n_conn)
     flex = float(np.sum(m_unit ** 2 / k_soft + t_unit ** 2 / conn[Y.C_KS]))
 
+    # Linear extrapolation of the moment from the two connection centres nearest the load
+    # to the mid-span node (1.5 and -0.5 on a uniform chain); needs two connections a side.
+    mid_weights = None
+    if p.moment_estimate == "midspan" and mid >= 2:
+        x1, x2 = conn[Y.C_X, mid - 1], conn[Y.C_X, mid - 2]
+        r = (x[mid] - x1) / (x1 - x2)
+        mid_weights = (1.0 + r, -r)
+
     e_free = p.MOE if p.bending == "elastic" else min(p.MOE, p.E_Unld)
     omega_1 = (math.pi / p.L) ** 2 * math.sqrt(e_free * I / (p.rho_t * A))
     return Stem(conn=conn, node=node, half=half, contact_node=contact_node,
                 scale=2.0 if half else 1.0, gershgorin_rows=rows, flexibility_soft=flex,
                 settle_time=p.settle_periods * 2.0 * math.pi / omega_1,
-                M_Elast=M_Elast, M_Rupt=M_Rupt, omega_1=omega_1)
+                M_Elast=M_Elast, M_Rupt=M_Rupt, omega_1=omega_1, mid_weights=mid_weights)
 
 
 @dataclass(frozen=True)
@@ -153,5 +163,8 @@ def build_scene(case: Case, p: ModelParams, series_dt: float = 0.0) -> Scene:
     sc[Y.IN_SCALE] = s
     sc[Y.IN_REC_EVERY] = rec_every
     sc[Y.IN_IC] = stem.contact_node
+    sc[Y.IN_MID_EST] = 1.0 if stem.mid_weights is not None else 0.0
+    if stem.mid_weights is not None:
+        sc[Y.IN_MW_NEAR], sc[Y.IN_MW_FAR] = stem.mid_weights
     return Scene(stem=stem, sc=sc, dt=dt, n_steps=n_steps, m_b=m_b, k_c=k_c,
                  E_in=0.5 * m_b * case.v_in ** 2, omega_max=omega)
