@@ -36,27 +36,39 @@ assert len(SERIES_COLUMNS) == Y.N_SERIES
 def simulate(case: Case, params: ModelParams = ModelParams(), rule: GroupRule = GroupRule(),
              series_dt: float = 0.0) -> CaseResult:
     """Simulate ``case``; ``series_dt`` [s] > 0 also returns time histories sampled at
-    about that interval.  Raises ParameterError for a case above ``params.max_R_D``."""
+    about that interval.  Raises ParameterError for a case above ``params.max_R_D``.
+    ``wall_time`` is the loop's own time: compiling or loading it is done before, once."""
     case.check_ratio(params.max_R_D)
+    if not _compiled:
+        warm_up()
     scene = build_scene(case, params, series_dt)
     stem = scene.stem
-    contacts = np.full((params.max_contacts, Y.N_CONTACT_FIELDS), np.nan)
-    rec_every = int(scene.sc[Y.IN_REC_EVERY])
-    n_rec_max = scene.n_steps // rec_every + 2 if rec_every else 0
-    series = np.zeros((n_rec_max, Y.N_SERIES))
-    out = np.zeros(Y.N_OUT)
+    contacts, series, out = _buffers(scene, params.max_contacts)
     t0 = time.perf_counter()
     n_rec = integrate(stem.conn, stem.node, scene.sc, contacts, series, out)
     wall = time.perf_counter() - t0
     hist = None
-    if rec_every:
+    if len(series):
         hist = {name: series[:n_rec, k].copy() for k, (name, _, _) in enumerate(SERIES_COLUMNS)}
     return build_result(case, params, rule, out, contacts, dt=scene.dt, M_Elast=stem.M_Elast,
                         M_Rupt=stem.M_Rupt, wall_time=wall, series=hist)
 
 
+def _buffers(scene, max_contacts: int):
+    contacts = np.full((max_contacts, Y.N_CONTACT_FIELDS), np.nan)
+    rec_every = int(scene.sc[Y.IN_REC_EVERY])
+    n_rec_max = scene.n_steps // rec_every + 2 if rec_every else 0
+    return contacts, np.zeros((n_rec_max, Y.N_SERIES)), np.zeros(Y.N_OUT)
+
+
+_compiled = False
+
+
 def warm_up() -> float:
-    """Compile (or load from the cache) the loop; returns the seconds it took."""
+    """Compile the loop, or load it from the cache; returns the seconds it took."""
+    global _compiled
     t0 = time.perf_counter()
-    simulate(Case(0.6, 0.6, 5.0), ModelParams(N=5, t_max=1e-3))
+    scene = build_scene(Case(0.6, 0.6, 5.0), ModelParams(N=5, t_max=1e-3))
+    integrate(scene.stem.conn, scene.stem.node, scene.sc, *_buffers(scene, 1))
+    _compiled = True
     return time.perf_counter() - t0
