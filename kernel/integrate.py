@@ -29,9 +29,11 @@ Stop rule, checked every CHECK_EVERY steps while the block is free:
       block, which now flies at constant velocity, is behind that bound it is never
       reached again;
   (2) the free stem has passed its peak: no new largest |M| or mid-span deflection for
-      IN_SETTLE seconds (settle_periods fundamental periods) after the last contact.  By
-      then the higher modes, damped at xi_n = beta omega_n / 2 (about 10 % for the third
-      mode, more above), have died out and the fundamental mode's peaks only decrease.
+      IN_SETTLE seconds after the last contact: settle_periods fundamental periods, and at
+      least until the third mode has decayed to 1 % (scene.py).  By then the higher modes,
+      damped at the rate beta omega_n^2 / 2, have died out and the fundamental mode's
+      peaks only decrease.  Without damping (beta = 0) this never holds: the run goes to
+      t_max, where (1) alone decides, and the outputs are those of [0, t_max].
 The test suite checks the rule by rerunning cases with the early stop off (to t_max):
 no output may change.
 """
@@ -99,6 +101,13 @@ def integrate(conn, node, sc, contacts, series, out):
     k_soft = ke if elastic else knl
     x_mid = node[Y.N_X, ic]
     m_mid_prev = 0.0
+    # the previous step's values, for interpolating to a rupture instant inside a step
+    w_prev_ic = 0.0
+    wb_prev = 0.0
+    ws_prev = 0.0
+    wc_prev = 0.0
+    wd_prev = 0.0
+    ke_prev = 0.0
 
     w = np.zeros(nn)
     th = np.zeros(nn)
@@ -328,26 +337,40 @@ def integrate(conn, node, sc, contacts, series, out):
         if resid > resid_max:
             resid_max = resid
 
-        # ---- bookkeeping
-        Ff = scale * F
+        # ---- bookkeeping, up to the rupture instant when the stem broke in this step:
+        # the state there is interpolated linearly over the step (fraction `frac`)
+        frac = 1.0
+        F_b = F
+        alpha_b = alpha
+        w_b = w[ic]
+        vb_b = vb_sync
+        if rupt:
+            if rupt_m_new > rupt_m_old and n > 0:
+                frac = (rupt_mr - rupt_m_old) / (rupt_m_new - rupt_m_old)
+                frac = min(max(frac, 0.0), 1.0)
+            F_b = F_prev + frac * (F - F_prev)
+            alpha_b = alpha_prev + frac * (alpha - alpha_prev)
+            w_b = w_prev_ic + frac * (w[ic] - w_prev_ic)
+            vb_b = vb_sync_prev + frac * (vb_sync - vb_sync_prev)
+        Ff = scale * F_b
         if Ff > F_max:
             F_max = Ff
-        if alpha > alpha_max:
-            alpha_max = alpha
-        if w[ic] > w_max:
-            w_max = w[ic]
+        if alpha_b > alpha_max:
+            alpha_max = alpha_b
+        if w_b > w_max:
+            w_max = w_b
             t_peak = t
         if in_contact or ended:
-            c_imp += 0.5 * h * (F_prev + F) * scale
+            c_imp += 0.5 * frac * h * (F_prev + F_b) * scale
             if Ff > c_fpk:
                 c_fpk = Ff
-            if alpha > c_apk:
-                c_apk = alpha
+            if alpha_b > c_apk:
+                c_apk = alpha_b
         if n_c == 1 and (in_contact or ended):
-            frac_e = e_block / E_in
+            frac_e = 0.5 * m_b * vb_b * vb_b / E_in
             if frac_e < eb_min1:
                 eb_min1 = frac_e
-                t_eb_min1 = t
+                t_eb_min1 = t - h + frac * h if rupt else t
         if ended:
             t_last_end = t_cross
             k = n_c - 1
@@ -361,8 +384,10 @@ def integrate(conn, node, sc, contacts, series, out):
 
         if rec_every > 0 and n % rec_every == 0 and n_rec < max_rec:
             row = series[n_rec]
+            # the samples of the computation at t_n (at a rupture step too: only the
+            # scalar outputs are taken at the interpolated rupture instant)
             row[Y.S_T] = t
-            row[Y.S_F] = Ff
+            row[Y.S_F] = scale * F
             row[Y.S_ALPHA] = alpha
             row[Y.S_YB] = y_b
             row[Y.S_VB] = vb_sync
@@ -397,15 +422,17 @@ def integrate(conn, node, sc, contacts, series, out):
             snap[4] = ke_stem
             snap[5] = W_damp
             snap[6] = e_rec
+            if rupt:
+                snap[0] = E_in - 0.5 * m_b * vb_b * vb_b
+                snap[1] = wb_prev + frac * (W_bend - wb_prev)
+                snap[2] = ws_prev + frac * (W_shear - ws_prev)
+                snap[3] = wc_prev + frac * (W_cont - wc_prev)
+                snap[4] = ke_prev + frac * (ke_stem - ke_prev)
+                snap[5] = wd_prev + frac * (W_damp - wd_prev)
 
         if rupt:
-            # the instant |M| crossed M_Rupt, by linear interpolation over the step
-            frac = 1.0
-            if rupt_m_new > rupt_m_old:
-                frac = (rupt_mr - rupt_m_old) / (rupt_m_new - rupt_m_old)
-                frac = min(max(frac, 0.0), 1.0)
             t_rupt = t - h + frac * h if n > 0 else t
-            v_out = vb_sync_prev + frac * (vb_sync - vb_sync_prev)
+            v_out = vb_b
             M_max = rupt_mr
             x_M_max = rupt_x
             x_rupt = rupt_x
@@ -426,8 +453,9 @@ def integrate(conn, node, sc, contacts, series, out):
 
         if (not in_contact) and n_c > 0 and vb_sync <= 0.0 and \
                 (n % CHECK_EVERY == 0 or n == n_steps):
-            holds = t - max(t_peak, t_last_end) >= settle
-            if holds:
+            settled = t - max(t_peak, t_last_end) >= settle
+            holds = False
+            if settled or n == n_steps:
                 # soft rest configuration and energy bound (see the module docstring)
                 e_soft = ke_stem
                 for a in range(na):
@@ -454,9 +482,10 @@ def integrate(conn, node, sc, contacts, series, out):
                 reach = w_rest_ic - math.sqrt(2.0 * max(e_soft, 0.0) * flex)
                 holds = y_b < reach
             if holds:
-                if math.isnan(t_stop_rule):
+                if math.isnan(t_stop_rule) and settled:
                     t_stop_rule = t
-                if early or n == n_steps:
+                # at t_max the block's escape alone decides: the outputs are those of [0, t_max]
+                if (early and settled) or n == n_steps:
                     status = Y.STATUS_OK
                     v_out = vb_sync
                     break
@@ -475,6 +504,12 @@ def integrate(conn, node, sc, contacts, series, out):
         alpha_prev = alpha
         F_prev = F
         vb_sync_prev = vb_sync
+        w_prev_ic = w_b
+        wb_prev = W_bend
+        ws_prev = W_shear
+        wc_prev = W_cont
+        wd_prev = W_damp
+        ke_prev = ke_stem
 
     if status != Y.STATUS_RUPTURED and in_contact:
         t_last_end = t

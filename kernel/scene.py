@@ -101,9 +101,17 @@ def build_stem(D_t: float, p: ModelParams) -> Stem:
 
     e_free = p.MOE if p.bending == "elastic" else min(p.MOE, p.E_Unld)
     omega_1 = (math.pi / p.L) ** 2 * math.sqrt(e_free * I / (p.rho_t * A))
+    # The free stem has passed its peak once the higher modes are gone: settle_periods
+    # fundamental periods, and at least until the third mode (the first higher mode a
+    # mid-span load excites, omega_3 = 9 omega_1) has decayed to 1 % under the bending
+    # damping (modal damping rate beta omega^2 / 2).  Without damping nothing decays: the
+    # settle time is infinite and the run goes on to t_max.
+    decay_rate_3 = 0.5 * p.beta * (9.0 * omega_1) ** 2
+    settle = max(p.settle_periods * 2.0 * math.pi / omega_1,
+                 math.log(100.0) / decay_rate_3 if decay_rate_3 > 0 else math.inf)
     return Stem(conn=conn, node=node, half=half, contact_node=contact_node,
                 scale=2.0 if half else 1.0, gershgorin_rows=rows, flexibility_soft=flex,
-                settle_time=p.settle_periods * 2.0 * math.pi / omega_1,
+                settle_time=settle,
                 M_Elast=M_Elast, M_Rupt=M_Rupt, omega_1=omega_1, mid_weights=mid_weights)
 
 
