@@ -158,6 +158,14 @@ def _finished_cube_reason(out: Path, manifest: dict) -> str:
     return f"{out} is complete already; nothing to resume"
 
 
+def quiet_barrier(comm, poll: float = 0.005) -> None:
+    """A barrier that sleeps while it waits.  MPI_Barrier spins: ranks waiting for rank 0
+    to compile, or to write the cube, would take CPU from it when ranks outnumber cores."""
+    req = comm.Ibarrier()
+    while not req.Test():
+        time.sleep(poll)
+
+
 class _Interrupt:
     """Turns SIGTERM / SIGUSR1 / SIGINT into a flag checked between cases."""
 
@@ -225,11 +233,11 @@ def _run_planned(comm, plan: Plan, done: Optional[np.ndarray], interrupted: _Int
     t0 = time.perf_counter()
     if rank == 0:
         warm_up()
-    comm.Barrier()
+    quiet_barrier(comm)
     if rank != 0:
         warm_up()
     compile_s = time.perf_counter() - t0
-    comm.Barrier()
+    quiet_barrier(comm)
 
     writer = checkpoint.PartWriter(plan.parts, plan.run_id, rank, dtype, flush_every)
     mine: list[np.ndarray] = []
@@ -272,9 +280,11 @@ def _run_planned(comm, plan: Plan, done: Optional[np.ndarray], interrupted: _Int
         os._exit(EXIT_INTERRUPTED)
 
     local = np.concatenate(mine) if mine else np.zeros(0, dtype=dtype)
+    quiet_barrier(comm)
     gathered = comm.gather(local, root=0)
     stats = comm.gather((len(local), busy[0], compile_s), root=0)
     if rank != 0:
+        quiet_barrier(comm)          # sleep while rank 0 writes the cube
         return 0
 
     allrec = np.concatenate([done] + gathered)
@@ -288,12 +298,28 @@ def _run_planned(comm, plan: Plan, done: Optional[np.ndarray], interrupted: _Int
     ended = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
     from .cube import build_cube
     from .ncfile import write_netcdf
-    ds = build_cube(plan.grid, allrec, cube_attributes(plan, size, ended))
-    write_netcdf(ds, plan.out)
+    attrs = cube_attributes(plan, size, ended)
+    attrs.update(run_stats(stats, span, size, len(done) if done is not None else 0))
+    ds = build_cube(plan.grid, allrec, attrs)
+    try:
+        write_netcdf(ds, plan.out)
+    finally:
+        quiet_barrier(comm)
     checkpoint.remove(plan.parts)
     wall = time.perf_counter() - t_start
     print(summary(plan, allrec, stats, n_before, wall, span, size))
     return 0
+
+
+def run_stats(stats, span: float, size: int, n_before: int) -> dict:
+    """Timing of this run, for the cube's attributes (s; efficiency as a fraction)."""
+    busy = [s[1] for s in stats]
+    return {"run_cases_computed": int(sum(s[0] for s in stats)),
+            "run_cases_from_checkpoint": int(n_before),
+            "run_compile_seconds": float(max(s[2] for s in stats)),
+            "run_cases_seconds": float(span),
+            "run_busy_seconds_per_rank": np.asarray(busy, dtype=float),
+            "run_parallel_efficiency": float(sum(busy) / (size * span)) if span > 0 else 0.0}
 
 
 def _with_pending(plan: Plan, allrec: np.ndarray, dtype: np.dtype) -> np.ndarray:
