@@ -150,24 +150,27 @@ def test_sigterm_flushes_the_checkpoint_and_exits_3(tmp_path):
     grid.write_text("[grid]\nv_in = [5.0, 15.0, 30.0]\nD_t = [0.3, 0.5, 0.75]\n"
                     "D_b = [0.6, 0.9, 1.2]\n")
     # some 5 s of work, so that the signal lands mid-run
-    args = ["run", "--grid", str(grid), "--quiet", "--set", "N=641",
-            "--checkpoint-every", "30", "--out", str(tmp_path / "t.nc")]
+    args = ["run", "--grid", str(grid), "--set", "N=641", "--checkpoint-every", "30",
+            "--out", str(tmp_path / "t.nc")]
     cmd = [mpiexec(), "-n", "2", sys.executable, "-m", "sweep"] + args
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env())
-    try:
-        # with a 30 s flush interval, only the signal can have written part files
-        t0 = time.monotonic()
-        while not (tmp_path / "t.nc.parts").is_dir() and time.monotonic() - t0 < 30:
-            time.sleep(0.05)
-        time.sleep(1.0)
-        proc.send_signal(signal.SIGTERM)
-        proc.wait(timeout=60)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-    assert proc.returncode == 3
+    log = tmp_path / "stderr.log"
+    with open(log, "w") as err:
+        proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=err, env=env())
+        try:
+            # the first progress line comes once the kernel is compiled and cases run;
+            # with a 30 s flush interval, only the signal can then write part files
+            t0 = time.monotonic()
+            while "cases (" not in log.read_text() and time.monotonic() - t0 < 60:
+                time.sleep(0.05)
+            time.sleep(1.0)
+            proc.send_signal(signal.SIGTERM)
+            proc.wait(timeout=60)
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+    assert proc.returncode == 3, log.read_text()
     assert any((tmp_path / "t.nc.parts").glob("part-*.npy"))
-    p = cli(args + ["--resume"], n=2)
+    p = cli(args + ["--resume", "--quiet"], n=2)
     assert p.returncode == 0 and "from the checkpoint" in p.stdout, p.stderr
 
 
