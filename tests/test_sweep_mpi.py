@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -157,12 +158,12 @@ def test_sigterm_flushes_the_checkpoint_and_exits_3(tmp_path):
     with open(log, "w") as err:
         proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=err, env=env())
         try:
-            # the first progress line comes once the kernel is compiled and cases run;
-            # with a 30 s flush interval, only the signal can then write part files
+            # wait until the progress reports finished cases (not yet flushed: with a 30 s
+            # interval only the signal can write part files)
             t0 = time.monotonic()
-            while "cases (" not in log.read_text() and time.monotonic() - t0 < 60:
+            while not re.search(r"\b[1-9]\d*/27 cases", log.read_text()) \
+                    and time.monotonic() - t0 < 60:
                 time.sleep(0.05)
-            time.sleep(1.0)
             proc.send_signal(signal.SIGTERM)
             proc.wait(timeout=60)
         finally:
