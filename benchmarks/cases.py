@@ -1,0 +1,237 @@
+"""The benchmark case set, defined once; every benchmark script imports it.
+
+    python benchmarks/cases.py            # list the set
+    python benchmarks/cases.py --redraw   # redraw the 60-case grid sample (prints the literal)
+
+Four parts (``BenchCase.kind``):
+
+* ``reference``: the three reference cases at 5 m/s;
+* ``hard``: cases chosen to stress the numerics (first-contact ruptures of thin stems, the
+  stiffest contact, R_D = 4 exactly, the longest contacts);
+* ``sample``: a fixed, seeded, stratified sample of 60 cases of the default 1386-case grid.
+
+The hard cases with D_b/D_t > 4 are outside the study's (and the kernel's default) range, so
+every benchmark runs with ``PARAMS`` (``ModelParams(max_R_D=7)``) as its base; ``max_R_D``
+only gates which cases are accepted, it changes no number of an accepted case.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from kernel import Case, ModelParams  # noqa: E402
+
+#: base options of every benchmark run (the hard cases need D_b/D_t up to 6.2)
+PARAMS = ModelParams(max_R_D=7.0)
+
+
+@dataclass(frozen=True)
+class BenchCase:
+    name: str           # short unique label
+    kind: str           # reference | hard | sample
+    D_b: float          # m
+    D_t: float          # m
+    v_in: float         # m/s
+    note: str = ""      # why it is in the set (sample: stratum at the draw)
+
+    @property
+    def case(self) -> Case:
+        return Case(D_b=self.D_b, D_t=self.D_t, v_in=self.v_in)
+
+    @property
+    def R_D(self) -> float:
+        return self.D_b / self.D_t
+
+
+REFERENCE = (
+    BenchCase("ref1", "reference", 0.575, 0.75, 5.0, "reference case 1"),
+    BenchCase("ref2", "reference", 0.915, 0.575, 5.0, "reference case 2"),
+    BenchCase("ref3", "reference", 1.175, 0.60, 5.0, "reference case 3"),
+)
+
+D_B_LARGEST = (6.0 / math.pi) ** (1.0 / 3.0)     # 1.2407 m: block volume 1 m3
+
+HARD = (
+    BenchCase("rupt_t020", "hard", 1.24, 0.20, 30.0, "ruptures in the first contact, R_D 6.2"),
+    BenchCase("rupt_t025", "hard", 1.24, 0.25, 30.0, "ruptures in the first contact, R_D 5.0"),
+    BenchCase("rupt_t030", "hard", 1.24, 0.30, 30.0, "ruptures in the first contact, R_D 4.1"),
+    BenchCase("rupt_t035", "hard", 1.24, 0.35, 30.0, "ruptures in the first contact, R_D 3.5"),
+    BenchCase("stiffest", "hard", 0.576, 0.80, 30.0, "stiffest contact: small block, thick "
+              "stem, fastest"),
+    BenchCase("rd4", "hard", 0.8, 0.2, 10.0, "R_D = 4 exactly (the grid's boundary)"),
+    BenchCase("longest", "hard", D_B_LARGEST, 0.80, 5.0, "longest contacts: largest block, "
+              "thickest stem, slowest"),
+)
+
+# --- the 60-case sample of the default grid --------------------------------------------
+# Drawn by `python benchmarks/cases.py --redraw` (function draw_sample below) on the code of
+# git 16423f4: every kept case of sweep.grid.default_grid() was run at the default settings
+# (kernel.ModelParams()); each case got a label = its group A/B/C, or for no group
+# 'none-rupt' (broke in the first contact) / 'none-ok' (more than three contacts);
+# strata = (v_in, label): 31 non-empty strata, one case from each, and the other 29
+# allocated in proportion to the stratum sizes (largest remainders); the cases were drawn
+# without replacement inside each stratum with numpy.random.default_rng(SAMPLE_SEED).
+# Frozen here: do not redraw at every run (the reference file holds these exact cases).
+# Columns: flat index in the default grid, D_b, D_t, v_in, label at the draw.
+SAMPLE_SEED = 20240607
+SAMPLE_SIZE = 60
+SAMPLE_ROWS: tuple[tuple[int, float, float, float, str], ...] = (
+    # SAMPLE-BEGIN
+    (7, 0.5758823822969722, 0.55, 5.0, 'A'),
+    (25, 0.7132662250107106, 0.8, 5.0, 'A'),
+    (71, 1.0165327048428616, 0.5, 5.0, 'B'),
+    (77, 1.0165327048428616, 0.8, 5.0, 'B'),
+    (94, 1.1171412268726133, 0.35, 5.0, 'none-ok'),
+    (95, 1.1171412268726133, 0.4, 5.0, 'none-ok'),
+    (126, 1.2023039022357915, 0.65, 5.0, 'B'),
+    (149, 0.5758823822969722, 0.5, 7.5, 'A'),
+    (161, 0.7132662250107106, 0.45, 7.5, 'B'),
+    (198, 0.9577520049188499, 0.35, 7.5, 'none-ok'),
+    (229, 1.0692036940575806, 0.6, 7.5, 'B'),
+    (269, 1.2023039022357915, 0.65, 7.5, 'B'),
+    (289, 0.5758823822969722, 0.35, 10.0, 'C'),
+    (322, 0.8116830365159924, 0.7, 10.0, 'A'),
+    (367, 1.0692036940575806, 0.35, 10.0, 'B'),
+    (375, 1.0692036940575806, 0.75, 10.0, 'B'),
+    (400, 1.1612839133371415, 0.7, 10.0, 'B'),
+    (461, 0.8116830365159924, 0.5, 12.5, 'B'),
+    (487, 0.9577520049188499, 0.5, 12.5, 'B'),
+    (493, 0.9577520049188499, 0.8, 12.5, 'A'),
+    (498, 1.0165327048428616, 0.4, 12.5, 'B'),
+    (549, 1.2023039022357915, 0.35, 12.5, 'none-rupt'),
+    (563, 1.2407009817988, 0.4, 12.5, 'A'),
+    (576, 0.5758823822969722, 0.4, 15.0, 'B'),
+    (590, 0.7132662250107106, 0.45, 15.0, 'B'),
+    (594, 0.7132662250107106, 0.65, 15.0, 'A'),
+    (597, 0.7132662250107106, 0.8, 15.0, 'A'),
+    (692, 1.2023039022357915, 0.35, 15.0, 'none-rupt'),
+    (705, 1.2407009817988, 0.35, 15.0, 'none-rupt'),
+    (733, 0.7132662250107106, 0.45, 17.5, 'B'),
+    (751, 0.8116830365159924, 0.7, 17.5, 'A'),
+    (756, 0.8907059782998111, 0.3, 17.5, 'none-rupt'),
+    (778, 0.9577520049188499, 0.75, 17.5, 'A'),
+    (829, 1.1612839133371415, 0.7, 17.5, 'B'),
+    (850, 1.2407009817988, 0.45, 17.5, 'none-rupt'),
+    (895, 0.8116830365159924, 0.75, 20.0, 'A'),
+    (935, 1.0165327048428616, 0.8, 20.0, 'A'),
+    (941, 1.0692036940575806, 0.45, 20.0, 'none-rupt'),
+    (958, 1.1171412268726133, 0.65, 20.0, 'none-rupt'),
+    (960, 1.1171412268726133, 0.75, 20.0, 'B'),
+    (1006, 0.5758823822969722, 0.45, 22.5, 'A'),
+    (1046, 0.8907059782998111, 0.5, 22.5, 'none-rupt'),
+    (1048, 0.8907059782998111, 0.6, 22.5, 'B'),
+    (1050, 0.8907059782998111, 0.7, 22.5, 'A'),
+    (1109, 1.1612839133371415, 0.4, 22.5, 'none-rupt'),
+    (1121, 1.2023039022357915, 0.35, 22.5, 'none-rupt'),
+    (1165, 0.7132662250107106, 0.6, 25.0, 'A'),
+    (1192, 0.8907059782998111, 0.65, 25.0, 'B'),
+    (1205, 0.9577520049188499, 0.65, 25.0, 'none-rupt'),
+    (1206, 0.9577520049188499, 0.7, 25.0, 'A'),
+    (1215, 1.0165327048428616, 0.5, 25.0, 'none-rupt'),
+    (1272, 1.2023039022357915, 0.75, 25.0, 'none-rupt'),
+    (1322, 0.8116830365159924, 0.65, 27.5, 'A'),
+    (1356, 1.0165327048428616, 0.4, 27.5, 'none-rupt'),
+    (1357, 1.0165327048428616, 0.45, 27.5, 'none-rupt'),
+    (1401, 1.1612839133371415, 0.7, 27.5, 'none-rupt'),
+    (1446, 0.7132662250107106, 0.35, 30.0, 'none-rupt'),
+    (1480, 0.8907059782998111, 0.75, 30.0, 'A'),
+    (1533, 1.1171412268726133, 0.8, 30.0, 'none-rupt'),
+    (1569, 1.2407009817988, 0.65, 30.0, 'none-rupt'),
+    # SAMPLE-END
+)
+
+SAMPLE = tuple(BenchCase(f"s{k:02d}", "sample", d_b, d_t, v, f"grid {flat}, {label}")
+               for k, (flat, d_b, d_t, v, label) in enumerate(SAMPLE_ROWS))
+
+
+def all_cases() -> tuple[BenchCase, ...]:
+    """The whole set: 3 reference + 7 hard + 60 sample = 70 cases."""
+    return REFERENCE + HARD + SAMPLE
+
+
+def quick_cases() -> tuple[BenchCase, ...]:
+    """10 cases for --quick runs: the 3 reference cases, 2 hard ones (a first-contact
+    rupture and R_D = 4), and the first sample case of each label (A, B, C, none-rupt,
+    none-ok)."""
+    hard = tuple(c for c in HARD if c.name in ("rupt_t020", "rd4"))
+    picked, seen = [], set()
+    for c in SAMPLE:
+        label = c.note.split(", ")[-1]
+        if label not in seen:
+            seen.add(label)
+            picked.append(c)
+    return REFERENCE + hard + tuple(picked[:5])
+
+
+def by_name() -> dict[str, BenchCase]:
+    return {c.name: c for c in all_cases()}
+
+
+# ----------------------------------------------------------------------------- redraw
+def draw_sample(seed: int = SAMPLE_SEED, size: int = SAMPLE_SIZE):
+    """Stratified draw from the default grid (see the comment above SAMPLE_ROWS)."""
+    import numpy as np
+
+    from kernel import simulate, warm_up
+    from sweep.grid import default_grid
+
+    warm_up()
+    g = default_grid()
+    strata: dict[tuple[float, str], list[int]] = {}
+    for flat in g.kept_indices():
+        c = g.case(int(flat))
+        r = simulate(c, ModelParams())
+        label = r.group or ("none-rupt" if r.status == "ruptured" else f"none-{r.status}")
+        strata.setdefault((c.v_in, label), []).append(int(flat))
+    keys = sorted(strata)
+    if len(keys) > size:
+        raise SystemExit(f"{len(keys)} strata > sample size {size}")
+    n_total = sum(len(strata[k]) for k in keys)
+    extra = size - len(keys)
+    quota = {k: extra * len(strata[k]) / n_total for k in keys}
+    alloc = {k: 1 + int(math.floor(quota[k])) for k in keys}
+    rest = size - sum(alloc.values())
+    for k in sorted(keys, key=lambda k: (-(quota[k] - math.floor(quota[k])), k))[:rest]:
+        alloc[k] += 1
+    for k in keys:                       # never more than the stratum holds
+        alloc[k] = min(alloc[k], len(strata[k]))
+    rng = np.random.default_rng(seed)
+    rows = []
+    for k in keys:
+        chosen = rng.choice(np.asarray(strata[k]), size=alloc[k], replace=False)
+        for flat in sorted(int(f) for f in chosen):
+            c = g.case(flat)
+            rows.append((flat, c.D_b, c.D_t, c.v_in, k[1]))
+    rows.sort(key=lambda r: r[0])
+    return rows, {k: (len(strata[k]), alloc[k]) for k in keys}
+
+
+def _main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--redraw", action="store_true", help="redraw the sample and print the "
+                    "literal rows to paste between SAMPLE-BEGIN and SAMPLE-END")
+    ap.add_argument("--seed", type=int, default=SAMPLE_SEED)
+    args = ap.parse_args()
+    if args.redraw:
+        rows, strata = draw_sample(args.seed)
+        print(f"# {len(strata)} strata (v_in, label): size -> drawn")
+        for k, (n, a) in strata.items():
+            print(f"#   {k[0]:5g} {k[1]:10s} {n:4d} -> {a}")
+        for flat, d_b, d_t, v, label in rows:
+            print(f"    ({flat}, {d_b!r}, {d_t!r}, {v!r}, {label!r}),")
+        return 0
+    for c in all_cases():
+        print(f"{c.name:10s} {c.kind:9s} D_b {c.D_b:.4f} D_t {c.D_t:.3f} v_in {c.v_in:5.1f} "
+              f"R_D {c.R_D:.3f}  {c.note}")
+    print(f"{len(all_cases())} cases ({len(REFERENCE)} reference, {len(HARD)} hard, "
+          f"{len(SAMPLE)} sample); quick set: {', '.join(c.name for c in quick_cases())}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(_main())
