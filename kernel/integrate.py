@@ -76,8 +76,9 @@ def integrate(conn, node, sc, contacts, series, out):
     rec_every = int(sc[Y.IN_REC_EVERY])
     ic = int(sc[Y.IN_IC])
     mid_est = sc[Y.IN_MID_EST] > 0.5
-    mw_near = sc[Y.IN_MW_NEAR]
-    mw_far = sc[Y.IN_MW_FAR]
+    mw1 = sc[Y.IN_MW1]
+    mw2 = sc[Y.IN_MW2]
+    mw3 = sc[Y.IN_MW3]
 
     nn = node.shape[1]
     na = nn - 1
@@ -239,12 +240,12 @@ def integrate(conn, node, sc, contacts, series, out):
                 rupt_mr = mr[a]
                 rupt_x = xc[a]
         if mid_est:
-            # the moment at the mid-span node, extrapolated from the connections nearest the
-            # load (moments are sampled half a segment away from it); both sides in the full
-            # model, one side and its mirror in the half model
-            m_mid = mw_near * M[ic - 1] + mw_far * M[ic - 2]
+            # the moment at the mid-span node, extrapolated from the three connections
+            # nearest the load (moments are sampled half a segment away from it); both
+            # sides in the full model, one side and its mirror in the half model
+            m_mid = mw1 * M[ic - 1] + mw2 * M[ic - 2] + mw3 * M[ic - 3]
             if not half:
-                m_mid = 0.5 * (m_mid + mw_near * M[ic] + mw_far * M[ic + 1])
+                m_mid = 0.5 * (m_mid + mw1 * M[ic] + mw2 * M[ic + 1] + mw3 * M[ic + 2])
             am = abs(m_mid)
             if am > M_max:
                 M_max = am

@@ -44,9 +44,10 @@ IN_SCALE = 14        # model -> full-stem factor for forces and energies (2 in t
 IN_REC_EVERY = 15    # record the series every this many steps (0: no series)
 IN_IC = 16           # index of the contact (mid-span) node
 IN_MID_EST = 17      # 1: include the extrapolated mid-span moment in M_max and the rupture test
-IN_MW_NEAR = 18      # M_mid = IN_MW_NEAR * M(nearest connection) + IN_MW_FAR * M(next one), each side
-IN_MW_FAR = 19
-N_IN = 20
+IN_MW1 = 18          # M_mid = sum_k IN_MWk * M(k-th connection from the load), each side
+IN_MW2 = 19
+IN_MW3 = 20
+N_IN = 21
 
 # --- scalar outputs: out[slot]; forces and energies are full-stem values
 O_STATUS = 0         # status code (STATUS_*)

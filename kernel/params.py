@@ -65,8 +65,8 @@ class ModelParams:
     moment_estimate: str = _opt(
         "midspan", "", "where |M| is checked against M_Elast and M_Rupt: connections = at the "
         "connection centres only (half a segment from the load, so M_max converges at first "
-        "order); midspan = also at the mid-span node, extrapolated linearly from the two "
-        "connections nearest the load on each side (second order)", ("midspan", "connections"))
+        "order); midspan = also at the mid-span node, extrapolated (quadratic) from the three "
+        "connections nearest the load on each side", ("midspan", "connections"))
     dt_safety: float = _opt(
         0.9, "1", "time step as a fraction of the stability limit derived from the stiffest "
         "connection, node and contact tangent stiffness")

@@ -34,7 +34,7 @@ class Stem:
     M_Elast: float            # [N m]
     M_Rupt: float             # [N m]
     omega_1: float            # [rad/s] Euler-Bernoulli fundamental angular frequency
-    mid_weights: Optional[tuple[float, float]]   # mid-span moment extrapolation, or None
+    mid_weights: Optional[tuple[float, float, float]]   # mid-span moment extrapolation, or None
 
 
 @functools.lru_cache(maxsize=64)
@@ -91,13 +91,22 @@ def build_stem(D_t: float, p: ModelParams) -> Stem:
         m_unit, t_unit = 0.5 * np.minimum(xc, p.L - xc), 0.5 * np.ones(n_conn)
     flex = float(np.sum(m_unit ** 2 / k_soft + t_unit ** 2 / conn[Y.C_KS]))
 
-    # Linear extrapolation of the moment from the two connection centres nearest the load
-    # to the mid-span node (1.5 and -0.5 on a uniform chain); needs two connections a side.
+    # The moment at the mid-span node by quadratic (Lagrange) extrapolation from the three
+    # connection centres nearest the load: the moment is smooth on each side of the load,
+    # so the error is O(l^3) (weights 15/8, -5/4, 3/8 on a uniform chain).  Stems with
+    # fewer than three connections a side (N < 7) use as many as they have.
     mid_weights = None
-    if p.moment_estimate == "midspan" and mid >= 2:
-        x1, x2 = conn[Y.C_X, mid - 1], conn[Y.C_X, mid - 2]
-        r = (x[mid] - x1) / (x1 - x2)
-        mid_weights = (1.0 + r, -r)
+    if p.moment_estimate == "midspan":
+        k = min(3, mid)
+        xs = [conn[Y.C_X, mid - 1 - j] for j in range(k)]
+        lagrange = []
+        for j in range(k):
+            wj = 1.0
+            for m_ in range(k):
+                if m_ != j:
+                    wj *= (x[mid] - xs[m_]) / (xs[j] - xs[m_])
+            lagrange.append(wj)
+        mid_weights = tuple(lagrange + [0.0] * (3 - k))
 
     e_free = p.MOE if p.bending == "elastic" else min(p.MOE, p.E_Unld)
     omega_1 = (math.pi / p.L) ** 2 * math.sqrt(e_free * I / (p.rho_t * A))
@@ -173,6 +182,6 @@ def build_scene(case: Case, p: ModelParams, series_dt: float = 0.0) -> Scene:
     sc[Y.IN_IC] = stem.contact_node
     sc[Y.IN_MID_EST] = 1.0 if stem.mid_weights is not None else 0.0
     if stem.mid_weights is not None:
-        sc[Y.IN_MW_NEAR], sc[Y.IN_MW_FAR] = stem.mid_weights
+        sc[Y.IN_MW1], sc[Y.IN_MW2], sc[Y.IN_MW3] = stem.mid_weights
     return Scene(stem=stem, sc=sc, dt=dt, n_steps=n_steps, m_b=m_b, k_c=k_c,
                  E_in=0.5 * m_b * case.v_in ** 2, omega_max=omega)
