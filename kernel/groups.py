@@ -12,8 +12,11 @@ The rule, in order:
 3. A = one contact; C = two contacts, the second lasting at least ``long_contact_ratio``
    times the first; B = two contacts otherwise, or three;
 4. no group (None) when it cannot be told: more than three contacts (the study saw at
-   most three), a case unresolved or unstable, a stem broken during the first contact
-   (its course after the first contact is unknown), or contacts beyond those stored.
+   most three), a case unresolved or unstable, contacts beyond those stored, or a stem
+   that broke before the contact sequence was complete: during the first contact, or
+   between contacts while the block was still moving toward the stem (v_out > 0; it
+   would have met the stem again).  A stem that broke during a later contact is
+   classified from its contacts up to the rupture.
 
 Defaults.  ``contact_min_impulse`` = ``contact_min_force`` = 0.01: the study counts a third
 contact of group B "even if not significant in terms of force magnitude", so the cut only
@@ -86,16 +89,17 @@ def significant_contacts(start: Sequence[float], end: Sequence[float],
 
 def classify(start: Sequence[float], end: Sequence[float], impulse: Sequence[float],
              peak: Sequence[float], *, n_contacts: int, status: str,
-             rupture_contact: int, rule: GroupRule) -> Optional[str]:
+             rupture_contact: int, v_out: float, rule: GroupRule) -> Optional[str]:
     """Group "A", "B", "C", or None when it cannot be told (see the module docstring).
 
     ``start`` .. ``peak``: the stored contacts, in order; ``n_contacts``: how many there
     were in all; ``rupture_contact``: 1-based contact during which the stem broke, 0 if
-    none or between contacts.
+    it broke between contacts, -1 if it did not break; ``v_out`` [m/s]: the block's
+    velocity after the last contact (at the rupture).
     """
     if status in ("unresolved", "unstable") or n_contacts > len(start) or n_contacts == 0:
         return None
-    if status == "ruptured" and rupture_contact == 1:
+    if status == "ruptured" and (rupture_contact == 1 or (rupture_contact == 0 and v_out > 0)):
         return None
     if any(math.isnan(e) for e in end):
         return None

@@ -178,7 +178,7 @@ def integrate(conn, node, sc, contacts, series, out):
     t_peak = 0.0
     t_rupt = math.nan
     x_rupt = math.nan
-    rupt_contact = 0
+    rupt_contact = -1
     t_eb_min1 = math.nan
     eb_min1 = math.inf
     t_stop_rule = math.nan
@@ -438,6 +438,7 @@ def integrate(conn, node, sc, contacts, series, out):
             x_M_max = rupt_x
             x_rupt = rupt_x
             status = Y.STATUS_RUPTURED
+            rupt_contact = 0
             if in_contact:
                 rupt_contact = n_c
                 k = n_c - 1

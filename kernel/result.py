@@ -13,7 +13,7 @@ import numpy as np
 
 from . import layout as Y
 from .case import Case
-from .groups import GroupRule, classify
+from .groups import GroupRule, classify, significant_contacts
 from .params import ModelParams
 
 # name, UDUNITS units ("1" = dimensionless), long name
@@ -50,7 +50,9 @@ SCALARS: tuple[tuple[str, str, str], ...] = (
 )
 INTEGERS: tuple[tuple[str, str], ...] = (
     ("n_contacts", "number of block-stem contacts (alpha > 0 intervals)"),
-    ("rupture_contact", "contact during which the stem broke (0: none or between contacts)"),
+    ("n_counted_contacts", "contacts that count under the group rule (after merging)"),
+    ("rupture_contact", "contact during which the stem broke (0: between contacts, "
+     "-1: no rupture)"),
     ("steps", "time steps taken"),
     ("N", "nodes of the full chain"),
 )
@@ -79,6 +81,7 @@ class CaseResult:
     group: Optional[str]
     zone: int
     n_contacts: int
+    n_counted_contacts: int             # under the group rule
     contacts: np.ndarray                # (stored contacts, len(CONTACT_FIELDS))
     values: dict[str, float]            # SCALARS by name
     rupture_contact: int
@@ -102,7 +105,8 @@ class CaseResult:
                              "V_b": c.V_b}
         d["options"] = {**self.params.as_dict(), **_rule_dict(self.rule)}
         d.update(status=self.status, message=self.message, group=self.group, zone=self.zone,
-                 n_contacts=self.n_contacts, contacts=self.contact_dicts(),
+                 n_contacts=self.n_contacts, n_counted_contacts=self.n_counted_contacts,
+                 contacts=self.contact_dicts(),
                  rupture_contact=self.rupture_contact, steps=self.steps, N=self.params.N)
         for name, _, _ in SCALARS:
             d[name] = _json_float(self.values[name])
@@ -151,11 +155,15 @@ def build_result(case: Case, p: ModelParams, rule: GroupRule, out: np.ndarray,
     }
     values = {k: float(v) for k, v in values.items()}
     group = classify(stored[:, 0], stored[:, 1], stored[:, 2], stored[:, 3], n_contacts=n_c,
-                     status=status, rupture_contact=rupt_contact, rule=rule)
+                     status=status, rupture_contact=rupt_contact, v_out=v_out, rule=rule)
+    finished = ~np.isnan(stored[:, 1])
+    counted = len(significant_contacts(stored[finished, 0], stored[finished, 1],
+                                       stored[finished, 2], stored[finished, 3], rule))
     zone = damage_zone(values["M_max"], M_Elast, status == "ruptured")
     return CaseResult(case=case, params=p, rule=rule, status=status,
                       message=_message(status, values, out, n_c, rupt_contact, p),
-                      group=group, zone=zone, n_contacts=n_c, contacts=stored,
+                      group=group, zone=zone, n_contacts=n_c, n_counted_contacts=counted,
+                      contacts=stored,
                       values=values, rupture_contact=rupt_contact,
                       steps=int(out[Y.O_STEPS]), series=series)
 
@@ -166,7 +174,7 @@ def _message(status: str, v: dict[str, float], out: np.ndarray, n_c: int, rupt_c
         return f"block left for good after {n_c} contact(s); stop rule held at " \
                f"t = {out[Y.O_T_STOP_RULE]:.4g} s"
     if status == "ruptured":
-        where = f"during contact {rupt_contact}" if rupt_contact else "between contacts"
+        where = f"during contact {rupt_contact}" if rupt_contact > 0 else "between contacts"
         return f"stem broke at t = {v['t_rupture']:.4g} s, x = {v['x_rupture']:.3g} m, {where}"
     if status == "unstable":
         return f"integration unstable at t = {v['t_end']:.4g} s: energy residual " \

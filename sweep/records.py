@@ -20,10 +20,11 @@ STATUS_CODE = {name: k for k, name in enumerate(STATUSES)}
 # group 0: cannot be told (or not simulated)
 GROUPS = ("none", "A", "B", "C")
 GROUP_CODE = {None: 0, "A": 1, "B": 2, "C": 3}
-# zone 0: not simulated
-ZONES = ("none", "elastic", "non_linear", "rupture")
+# the flag value is MODEL.md's zone number; 0: not simulated
+ZONES = ("not_simulated", "zone_1_elastic", "zone_2_non_linear", "zone_3_rupture")
 
 MESSAGE_BYTES = 160
+NO_RUPTURE = -1          # rupture_contact of a stem that did not break (or was not simulated)
 
 
 def record_dtype(max_contacts: int) -> np.dtype:
@@ -47,10 +48,8 @@ def from_result(flat: int, r: CaseResult, dtype: np.dtype) -> np.ndarray:
     rec["status"] = STATUS_CODE[r.status]
     rec["group"] = GROUP_CODE[r.group]
     rec["zone"] = r.zone
-    rec["n_contacts"] = r.n_contacts
-    rec["rupture_contact"] = r.rupture_contact
-    rec["steps"] = r.steps
-    rec["N"] = r.params.N
+    for name, _ in INTEGERS:
+        rec[name] = r.params.N if name == "N" else getattr(r, name)
     for name, _, _ in SCALARS:
         rec[name] = r.values[name]
     contacts = np.full(dtype["contacts"].shape, np.nan)
@@ -66,6 +65,7 @@ def failed(flat: int, message: str, dtype: np.dtype) -> np.ndarray:
     rec = np.zeros(1, dtype=dtype)
     rec["case"] = flat
     rec["status"] = STATUS_CODE["failed"]
+    rec["rupture_contact"] = NO_RUPTURE
     for name, _, _ in SCALARS:
         rec[name] = np.nan
     rec["contacts"] = np.nan

@@ -328,6 +328,7 @@ def _with_pending(plan: Plan, allrec: np.ndarray, dtype: np.dtype) -> np.ndarray
     pend = np.zeros(len(others), dtype=dtype)
     pend["case"] = others
     pend["status"] = records.STATUS_CODE["pending"]
+    pend["rupture_contact"] = records.NO_RUPTURE
     from kernel.result import SCALARS
     for name, _, _ in SCALARS:
         pend[name] = np.nan
