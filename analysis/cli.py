@@ -1,0 +1,141 @@
+"""The command line shared by the analysis scripts: CUBE.nc, --json, --plot, errors.
+
+A script builds its parser with :func:`parser`, adds its own options, and hands a
+``work(args) -> Report`` function to :func:`run`, which
+
+- prints the report's table, or with ``--json`` one JSON object (NaN as null) on stdout;
+- with ``--plot FILE.png|pdf`` draws the script's figure(s) into FILE (headless, Agg);
+- turns any bad input (:class:`analysis.cube.InputError`, a usage error) into one line on
+  stderr and exit status 2, without a traceback.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable, Optional, Sequence
+
+from .cube import InputError
+from .report import dumps
+
+PLOT_FORMATS = (".png", ".pdf", ".svg")
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse with a one-line error and exit status 2."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        sys.stderr.write(f"{self.prog}: error: {message} (see --help)\n")
+        sys.exit(2)
+
+
+def parser(name: str, description: str, *, cube_optional: bool = False) -> Parser:
+    p = Parser(prog=f"python -m analysis.{name}", description=description,
+               formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("cube", metavar="CUBE.nc", nargs="?" if cube_optional else None,
+                   help="results cube written by 'python -m sweep run' (netCDF)")
+    p.add_argument("--json", action="store_true",
+                   help="print one JSON object on stdout instead of the table "
+                        "(SI units as in the table headers; missing values as null)")
+    p.add_argument("--plot", metavar="FILE.png|pdf",
+                   help="also draw the figure into FILE (format from the suffix: "
+                        ".png, .pdf or .svg)")
+    return p
+
+
+# --- argument types (argparse turns ArgumentTypeError into a one-line usage error) -----
+def number(text: str) -> float:
+    try:
+        x = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not math.isfinite(x):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a finite number")
+    return x
+
+
+def positive(text: str) -> float:
+    x = number(text)
+    if x <= 0:
+        raise argparse.ArgumentTypeError(f"{text!r} must be > 0")
+    return x
+
+
+def non_negative(text: str) -> float:
+    x = number(text)
+    if x < 0:
+        raise argparse.ArgumentTypeError(f"{text!r} must be >= 0")
+    return x
+
+
+@dataclass
+class Report:
+    """What a script found: the printed text, the JSON object, and how to draw it."""
+    text: str
+    payload: dict
+    draw: Optional[Callable[[Path], list[str]]] = None
+
+
+def check_plot_path(path: Optional[str]) -> Optional[Path]:
+    if path is None:
+        return None
+    p = Path(path)
+    if p.suffix.lower() not in PLOT_FORMATS:
+        raise InputError(f"--plot {path}: unsupported format {p.suffix or '(no suffix)'!r} "
+                         f"(use {', '.join(PLOT_FORMATS)})")
+    parent = p.parent if str(p.parent) else Path(".")
+    if not parent.is_dir():
+        raise InputError(f"--plot {path}: directory {parent} does not exist")
+    return p
+
+
+def run(p: argparse.ArgumentParser, work: Callable[[argparse.Namespace], Report],
+        argv: Optional[Sequence[str]] = None) -> int:
+    """Parse ``argv``, run ``work``, print; exit status 0, or 2 on bad input."""
+    args = p.parse_args(argv)
+    try:
+        plot = check_plot_path(getattr(args, "plot", None))
+        rep = work(args)
+        files: list[str] = []
+        if plot is not None:
+            if rep.draw is None:
+                raise InputError("--plot: this command has nothing to draw")
+            try:
+                files = rep.draw(plot)
+            except OSError as exc:
+                raise InputError(f"--plot {plot}: cannot write ({exc.strerror or exc})") \
+                    from None
+    except InputError as exc:
+        sys.stderr.write(f"{p.prog}: error: {exc}\n")
+        return 2
+    if args.json:
+        payload = dict(rep.payload)
+        if plot is not None:
+            payload["figures"] = files
+        sys.stdout.write(dumps(payload) + "\n")
+    else:
+        text = rep.text
+        if files:
+            text += "\n\nfigure" + ("s" if len(files) > 1 else "") + " written: " \
+                + ", ".join(files)
+        sys.stdout.write(text.rstrip("\n") + "\n")
+    return 0
+
+
+def entry(main: Callable[[Optional[Sequence[str]]], int]) -> None:
+    """``if __name__ == '__main__': entry(main)``."""
+    try:
+        code = main(None)
+    except BrokenPipeError:  # e.g. piped into head
+        code = 0
+    sys.exit(code)
+
+
+def payload_header(cube: Any) -> dict[str, Any]:
+    """The JSON fields every script starts with: the file and its grid."""
+    return {"cube": cube.path,
+            "grid": {"v_in": cube.v_in, "D_b": cube.D_b, "D_t": cube.D_t,
+                     "units": {"v_in": "m/s", "D_b": "m", "D_t": "m"}},
+            "cases": int(cube.simulated.sum())}

@@ -1,0 +1,227 @@
+"""Open and check a stemsweep results cube or case series file; decode its flags.
+
+Every analysis script reads its data through this module, so that the checks and the
+decoding are written once:
+
+- :func:`open_cube` refuses, with a one-line :class:`InputError`, a missing file, a file
+  that is not netCDF, a case series file, any other netCDF file, or a cube lacking a
+  variable the script needs;
+- :class:`Cube` holds the dataset with the case dimensions in the order (v_in, D_b, D_t)
+  whatever their order in the file, the coordinates broadcast to that shape, and the
+  integer flags ``status``, ``group`` and ``zone`` decoded from their ``flag_values`` /
+  ``flag_meanings`` attributes (never from hard-coded numbers);
+- :func:`open_series` does the same for the time histories of ``sweep case --series``.
+
+Only xarray reads the files.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Iterable
+
+import numpy as np
+import xarray as xr
+
+from kernel.groups import GroupRule
+
+CUBE_KIND = "stemsweep results cube"
+SERIES_KIND = "stemsweep case series"
+CASE_DIMS = ("v_in", "D_b", "D_t")
+# status names of cells that hold no result: outside max_R_D, or in another part of a
+# job array; 'failed' cases are simulated but have NaN outputs
+NOT_SIMULATED = ("excluded", "pending")
+# the zone flag meanings, as MODEL.md's zone numbers
+ZONE_OF_MEANING = {"not_simulated": 0, "zone_1_elastic": 1, "zone_2_non_linear": 2,
+                   "zone_3_rupture": 3}
+GROUP_NAMES = ("A", "B", "C")
+GROUP_RULE_OPTIONS = ("contact_min_impulse", "contact_min_force", "contact_merge_gap",
+                      "long_contact_ratio")
+
+
+class InputError(Exception):
+    """Bad input for an analysis script: printed as one line, exit status 2."""
+
+
+def _first_line(exc: BaseException) -> str:
+    text = str(exc).strip().splitlines()
+    return text[0] if text else type(exc).__name__
+
+
+def _open_dataset(path: str | Path) -> xr.Dataset:
+    p = Path(path)
+    if not p.exists():
+        raise InputError(f"{path}: no such file")
+    if p.is_dir():
+        raise InputError(f"{path}: is a directory, not a netCDF file")
+    try:
+        with xr.open_dataset(p, decode_times=False, decode_timedelta=False) as ds:
+            return ds.load()
+    except Exception as exc:  # any reader failure is a bad input, not a bug of ours
+        why = _first_line(exc)
+        detail = f" ({why})" if len(why) <= 100 and "IO backends" not in why else ""
+        raise InputError(f"{path}: not a readable netCDF file{detail}") from None
+
+
+def decode_flag(da: xr.DataArray) -> np.ndarray:
+    """The names (``flag_meanings``) of an integer CF flag variable, as a string array."""
+    values = da.attrs.get("flag_values")
+    meanings = da.attrs.get("flag_meanings")
+    if values is None or meanings is None:
+        raise InputError(f"variable {da.name!r} has no flag_values/flag_meanings attributes")
+    values = np.atleast_1d(np.asarray(values)).astype(np.int64)
+    names = str(meanings).split()
+    if len(names) != len(values):
+        raise InputError(f"variable {da.name!r}: {len(values)} flag_values but "
+                         f"{len(names)} flag_meanings")
+    codes = np.asarray(da.values)
+    if not np.issubdtype(codes.dtype, np.integer):
+        raise InputError(f"variable {da.name!r} is not an integer flag (dtype {codes.dtype})")
+    lookup = dict(zip(values.tolist(), names))
+    unknown = set(np.unique(codes).tolist()) - set(lookup)
+    if unknown:
+        raise InputError(f"variable {da.name!r} holds codes {sorted(unknown)} that are not "
+                         f"among its flag_values {values.tolist()}")
+    out = np.empty(codes.shape, dtype=object)
+    for code, name in lookup.items():
+        out[codes == code] = name
+    return out.astype(str)
+
+
+class Cube:
+    """A results cube, case arrays shaped (v_in, D_b, D_t) (contacts: + (contact,))."""
+
+    def __init__(self, ds: xr.Dataset, path: str | Path = "<dataset>"):
+        self.path = str(path)
+        missing = [d for d in CASE_DIMS + ("contact",) if d not in ds.dims]
+        if missing:
+            raise InputError(f"{path}: stemsweep cube lacks dimension(s) {', '.join(missing)}")
+        self.ds = ds
+        self.v_in = np.asarray(ds["v_in"].values, dtype=float)
+        self.D_b = np.asarray(ds["D_b"].values, dtype=float)
+        self.D_t = np.asarray(ds["D_t"].values, dtype=float)
+        self.shape = (len(self.v_in), len(self.D_b), len(self.D_t))
+        self.require("status", "group", "zone", "R_D", "V_b")
+        self.status = decode_flag(self._case_da("status"))
+        self.group = decode_flag(self._case_da("group"))
+        zone_names = decode_flag(self._case_da("zone"))
+        bad = set(np.unique(zone_names).tolist()) - set(ZONE_OF_MEANING)
+        if bad:
+            raise InputError(f"{path}: zone flag_meanings {sorted(bad)} not understood "
+                             f"(expected {' '.join(ZONE_OF_MEANING)})")
+        self.zone = np.vectorize(ZONE_OF_MEANING.get, otypes=[np.int64])(zone_names) \
+            if zone_names.size else np.zeros(self.shape, dtype=np.int64)
+        bad = set(np.unique(self.group).tolist()) - set(GROUP_NAMES) - {"none"}
+        if bad:
+            raise InputError(f"{path}: group flag_meanings {sorted(bad)} not understood")
+        v, b, t = np.meshgrid(self.v_in, self.D_b, self.D_t, indexing="ij")
+        self.V, self.Db, self.Dt = v, b, t
+        self.R_D = np.broadcast_to(self._case_da("R_D").values, self.shape).astype(float)
+        self.V_b = np.broadcast_to(
+            ds["V_b"].transpose("D_b").values[None, :, None], self.shape).astype(float)
+        self.simulated = ~np.isin(self.status, NOT_SIMULATED)
+        self.ok = self.status == "ok"
+        self.ruptured = self.status == "ruptured"
+
+    # --- access -----------------------------------------------------------------------
+    def require(self, *names: str) -> None:
+        missing = [n for n in names if n not in self.ds.variables]
+        if missing:
+            raise InputError(f"{self.path}: stemsweep cube lacks variable(s) "
+                             f"{', '.join(missing)}")
+
+    def _case_da(self, name: str) -> xr.DataArray:
+        da = self.ds[name]
+        dims = [d for d in CASE_DIMS if d in da.dims] + [d for d in da.dims
+                                                         if d not in CASE_DIMS]
+        return da.transpose(*dims)
+
+    def values(self, name: str) -> np.ndarray:
+        """A per-case variable as a float array shaped (v_in, D_b, D_t)."""
+        self.require(name)
+        da = self._case_da(name)
+        if "contact" in da.dims:
+            raise InputError(f"variable {name!r} is per contact")
+        return np.broadcast_to(np.asarray(da.values, dtype=float), self.shape)
+
+    def ints(self, name: str) -> np.ndarray:
+        self.require(name)
+        return np.broadcast_to(np.asarray(self._case_da(name).values), self.shape)
+
+    def contacts(self, name: str) -> np.ndarray:
+        """A per-contact variable (``contact_start`` ...) shaped (v_in, D_b, D_t, contact)."""
+        self.require(name)
+        return np.asarray(self._case_da(name).transpose(*CASE_DIMS, "contact").values,
+                          dtype=float)
+
+    def units(self, name: str) -> str:
+        return str(self.ds[name].attrs.get("units", ""))
+
+    def option(self, name: str, default=None):
+        return self.ds.attrs.get(f"option_{name}", default)
+
+    def rule(self) -> GroupRule:
+        """The group rule the sweep applied (its recorded options; defaults if absent)."""
+        kw = {}
+        for name in GROUP_RULE_OPTIONS:
+            v = self.option(name)
+            if v is not None:
+                kw[name] = float(v)
+        return GroupRule(**kw)
+
+    def n_pending(self) -> int:
+        return int(np.sum(self.status == "pending"))
+
+    def describe(self) -> str:
+        """One line: the grid and what it holds."""
+        return (f"{self.path}: {int(self.simulated.sum())} cases, v_in "
+                f"{_span(self.v_in, 'm/s')} x D_b {_span(self.D_b, 'm')} x D_t "
+                f"{_span(self.D_t, 'm')}")
+
+
+def _span(a: np.ndarray, unit: str) -> str:
+    if len(a) == 1:
+        return f"{a[0]:.4g} {unit}"
+    return f"{a.min():.4g}..{a.max():.4g} {unit} ({len(a)} values)"
+
+
+def _check_kind(ds: xr.Dataset, path, expected: str) -> None:
+    kind = ds.attrs.get("kind")
+    if kind == expected:
+        return
+    if kind == SERIES_KIND:
+        raise InputError(f"{path}: is a case series file (from 'sweep case --series'), not a "
+                         f"results cube; give a cube from 'sweep run' (a series file goes "
+                         f"to 'python -m analysis.figures CUBE.nc --series FILE')")
+    if kind == CUBE_KIND:
+        raise InputError(f"{path}: is a results cube, not a case series file "
+                         f"(make one with 'python -m sweep case ... --series FILE.nc')")
+    what = f"its global attribute kind is {kind!r}" if kind is not None else \
+        "it has no global attribute 'kind'"
+    raise InputError(f"{path}: not a {expected} ({what})")
+
+
+def open_cube(path: str | Path, require: Iterable[str] = ()) -> Cube:
+    """The cube at ``path``, checked; ``require``: variables the caller needs."""
+    ds = _open_dataset(path)
+    _check_kind(ds, path, CUBE_KIND)
+    cube = Cube(ds, path)
+    cube.require(*require)
+    if not cube.simulated.any():
+        raise InputError(f"{path}: the cube holds no simulated case")
+    return cube
+
+
+SERIES_VARIABLES = ("F", "alpha", "y_b", "v_b", "w_mid", "v_mid", "W_Ext", "W_bend",
+                    "W_shear", "W_Cont", "dE_k_stem", "W_Damp", "residual",
+                    "contact_start", "contact_end")
+
+
+def open_series(path: str | Path) -> xr.Dataset:
+    """The time histories of one case (``sweep case --series``), checked."""
+    ds = _open_dataset(path)
+    _check_kind(ds, path, SERIES_KIND)
+    missing = [n for n in SERIES_VARIABLES if n not in ds.variables]
+    if missing:
+        raise InputError(f"{path}: case series lacks variable(s) {', '.join(missing)}")
+    return ds
+
