@@ -87,6 +87,19 @@ def digest_warning(start: str) -> str:
             "tree nobody edits.**")
 
 
+def publish(head: str, out: list[str], digest0: str, name: str) -> str:
+    """Print a report (with the kernel-changed warning if its sources changed since
+    ``digest0``) and write it, after ``head``, to results/NAME.md; returns its text."""
+    warn = digest_warning(digest0)
+    if warn:
+        out = out + ["", warn]
+    text = "\n".join(out)
+    print(text, flush=True)
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    (RESULTS / f"{name}.md").write_text(head + "\n\n" + text + "\n")
+    return text
+
+
 def versions() -> dict[str, str]:
     import numba
     out = {"python": platform.python_version(), "numba": numba.__version__,

@@ -218,14 +218,7 @@ def main(argv=None) -> int:
                    f"{bcs[0].name}.")
     out.append("")
     out.append(f"Case timings took {elapsed:.1f} s (compile runs not included).")
-    warn = C.digest_warning(digest0)
-    if warn:
-        out += ["", warn]
-    text = "\n".join(out)
-    print(text)
-    C.RESULTS.mkdir(parents=True, exist_ok=True)
-    name = "kernel_speed_quick.md" if args.quick else "kernel_speed.md"
-    (C.RESULTS / name).write_text(head + "\n\n" + text + "\n")
+    C.publish(head, out, digest0, "kernel_speed_quick" if args.quick else "kernel_speed")
     return 0
 
 

@@ -216,19 +216,11 @@ def main(argv=None) -> int:
                "The fixed costs (Python and MPI start-up, the kernel load, gathering and "
                "writing the cube) do not shrink with ranks; they are the gap between the "
                "'cases' and the 'wall' speedups, and, cold, the compile on rank 0 is paid "
-               "before the other ranks load it, so the cold speedup is lower still.  Cold and "
-               "oversubscribed, the compile itself slows down: the ranks waiting for rank 0 "
-               "sit in MPI_Barrier, which MPICH busy-polls, so they take CPU from the rank "
-               "that compiles (seen with ps: all four ranks near 40 % CPU each during the "
-               "compile); compare the compile/load column of the cold table.")
-    warn = C.digest_warning(digest0)
-    if warn:
-        out += ["", warn]
-    text = "\n".join(out)
-    print(text)
-    C.RESULTS.mkdir(parents=True, exist_ok=True)
-    name = "sweep_scaling_quick.md" if args.quick else "sweep_scaling.md"
-    (C.RESULTS / name).write_text(head + "\n\n" + text + "\n")
+               "before the other ranks load it, so the cold speedup is lower still.  The ranks "
+               "waiting for rank 0 sleep (a polled non-blocking barrier), so oversubscribed "
+               "ranks do not slow the compile down; compare the compile/load column of the "
+               "cold table.")
+    C.publish(head, out, digest0, "sweep_scaling_quick" if args.quick else "sweep_scaling")
     return 0
 
 
