@@ -50,7 +50,7 @@ def parse_assignments(items: Iterable[str]) -> dict[str, str]:
             raise ParameterError(f"--set {item!r}: expected NAME=VALUE")
         if name not in known:
             raise ParameterError(f"--set {item!r}: unknown option {name!r} "
-                                 f"(see 'python -m sweep case --help' for the list)")
+                                 f"(--help lists the options)")
         out[name] = value
     return out
 

@@ -158,6 +158,17 @@ def _finished_cube_reason(out: Path, manifest: dict) -> str:
     return f"{out} is complete already; nothing to resume"
 
 
+def quiet_allreduce_max(comm, value: int, poll: float = 0.005) -> int:
+    """The largest ``value`` over the ranks, waiting asleep (see quiet_barrier)."""
+    from mpi4py import MPI
+    send = np.array([value], dtype=np.int64)
+    recv = np.zeros(1, dtype=np.int64)
+    req = comm.Iallreduce(send, recv, op=MPI.MAX)
+    while not req.Test():
+        time.sleep(poll)
+    return int(recv[0])
+
+
 def quiet_barrier(comm, poll: float = 0.005) -> None:
     """A barrier that sleeps while it waits.  MPI_Barrier spins: ranks waiting for rank 0
     to compile, or to write the cube, would take CPU from it when ranks outnumber cores."""
@@ -214,6 +225,8 @@ def run(args) -> int:
     except Exception as e:
         sys.stderr.write(f"stemsweep run: rank {rank}: {type(e).__name__}: {e}\n")
         sys.stderr.flush()
+        # let the launcher forward the message before MPI_Abort tears the job down
+        time.sleep(0.5)
         comm.Abort(1)
         return 1
 
@@ -263,29 +276,38 @@ def _run_planned(comm, plan: Plan, done: Optional[np.ndarray], interrupted: _Int
             progress.update(n_before)
         report = (lambda k: progress.update(n_before + k)) if progress else (lambda k: None)
         finished = schedule.serve(comm, plan.todo, run_case, interrupted, report)
-        if progress:
-            progress.finish()
     else:
+        progress = None
         finished = schedule.work(comm, run_case, interrupted)
     writer.flush()
     span = time.perf_counter() - t_work
 
-    if not finished or interrupted():
+    # A signal may reach some ranks only: all agree before ending, and end through
+    # MPI_Finalize, so that no shared-memory segment or message is left behind for the
+    # next job (a requeued Slurm job reuses the job and step ids).
+    if quiet_allreduce_max(comm, 0 if finished and not interrupted() else 1):
         if rank == 0:
+            if progress:
+                progress.finish()
             sys.stderr.write(f"stemsweep run: interrupted (signal {interrupted.signal}); "
                              f"finished cases are checkpointed in {plan.parts}; rerun with "
                              "--resume to continue\n")
         sys.stdout.flush()
         sys.stderr.flush()
+        from mpi4py import MPI
+        MPI.Finalize()
         os._exit(EXIT_INTERRUPTED)
 
     local = np.concatenate(mine) if mine else np.zeros(0, dtype=dtype)
-    quiet_barrier(comm)
     gathered = comm.gather(local, root=0)
     stats = comm.gather((len(local), busy[0], compile_s), root=0)
     if rank != 0:
         quiet_barrier(comm)          # sleep while rank 0 writes the cube
         return 0
+    if progress:
+        # workers report at their requests, a chunk behind: the gather has the true count
+        progress.update(n_before + sum(len(g) for g in gathered))
+        progress.finish()
 
     allrec = np.concatenate([done] + gathered)
     _, first = np.unique(allrec["case"], return_index=True)

@@ -8,8 +8,10 @@ queue and, between two of its own cases, answers every pending request; a worker
 its next chunk as soon as it starts the current one, so the reply is waiting when it
 needs it and rank 0's own case time is hidden.
 
-Messages: a request carries one integer (cases the worker has finished, for progress),
-a reply a list of case indices; the results never travel until the final gather.  Rank 0
+Messages: a request carries one integer (cases the worker has finished, for progress;
+STOPPING when the worker was interrupted), a reply a list of case indices, empty for
+'stop'; every request gets exactly one reply, so nothing is in flight when the ranks end.
+The results never travel until the final gather.  Rank 0
 handles O(ranks x log(cases / ranks)) requests in all, each in microseconds.  Beyond
 RANK0_COMPUTE_MAX ranks rank 0 only serves, so that request latency stays short.
 """
@@ -22,6 +24,7 @@ import numpy as np
 
 TAG_REQUEST = 71
 TAG_WORK = 72
+STOPPING = -1   # a request that says 'this rank stops' (interrupted); answered with 'stop'
 MAX_CHUNK = 64
 RANK0_COMPUTE_MAX = 16
 _POLL = 0.0005  # s; waiting ranks poll instead of blocking, so signals get handled
@@ -31,10 +34,8 @@ def chunk_size(remaining: int, ranks: int) -> int:
     return max(1, min(MAX_CHUNK, remaining // (2 * ranks)))
 
 
-def _wait_for_work(comm, interrupted: Callable[[], bool]):
+def _wait_for_work(comm):
     while not comm.Iprobe(source=0, tag=TAG_WORK):
-        if interrupted():
-            return None
         time.sleep(_POLL)
     return comm.recv(source=0, tag=TAG_WORK)
 
@@ -59,7 +60,12 @@ def serve(comm, order: np.ndarray, run_case: Callable[[int], None],
     while True:
         while comm.Iprobe(source=MPI.ANY_SOURCE, tag=TAG_REQUEST, status=status):
             src = status.Get_source()
-            done_by[src] = comm.recv(source=src, tag=TAG_REQUEST)
+            msg = comm.recv(source=src, tag=TAG_REQUEST)
+            if msg == STOPPING:
+                comm.send([], dest=src, tag=TAG_WORK)
+                workers_left -= 1
+                continue
+            done_by[src] = msg
             k = 0 if interrupted() else chunk_size(n - pos, size)
             chunk = [int(c) for c in order[pos:pos + k]]
             pos += len(chunk)
@@ -68,7 +74,13 @@ def serve(comm, order: np.ndarray, run_case: Callable[[int], None],
                 workers_left -= 1
         report(sum(done_by))
         if interrupted():
-            return False
+            # Every worker always has one request outstanding (or was already told to
+            # stop): answer them all with 'stop', so that every rank leaves the hand-out
+            # and the interruption can end collectively (MPI_Finalize).
+            if workers_left == 0:
+                return False
+            time.sleep(_POLL)
+            continue
         if computes and not own and pos < n:
             k = chunk_size(n - pos, size)
             own = [int(c) for c in order[pos:pos + k]][::-1]
@@ -84,18 +96,28 @@ def serve(comm, order: np.ndarray, run_case: Callable[[int], None],
 
 
 def work(comm, run_case: Callable[[int], None], interrupted: Callable[[], bool]) -> bool:
-    """A worker rank: ask, compute, ask ... until an empty chunk.  False if interrupted."""
+    """A worker rank: ask, compute, ask ... until an empty chunk.  On an interruption it
+    stops computing but still waits for rank 0's answer to its outstanding request (rank 0
+    answers 'stop' once it is interrupted too), so no message is left in flight.  Returns
+    False if this rank was interrupted."""
     done = 0
     pending = comm.isend(done, dest=0, tag=TAG_REQUEST)
-    chunk = _wait_for_work(comm, interrupted)
+    chunk = _wait_for_work(comm)
     while chunk:
         pending.wait()
+        if interrupted():
+            break
         pending = comm.isend(done, dest=0, tag=TAG_REQUEST)   # ask for the next one now
         for flat in chunk:
             if interrupted():
-                return False
+                break
             run_case(flat)
             done += 1
-        chunk = _wait_for_work(comm, interrupted)
+        chunk = _wait_for_work(comm)         # the answer to the request sent above
     pending.wait()
-    return chunk is not None
+    if chunk:
+        # interrupted while rank 0 still hands out work: say this rank stops (the cases
+        # it was given are recomputed on --resume) and take the 'stop' answer
+        comm.send(STOPPING, dest=0, tag=TAG_REQUEST)
+        _wait_for_work(comm)
+    return not interrupted()

@@ -175,6 +175,40 @@ def test_sigterm_flushes_the_checkpoint_and_exits_3(tmp_path):
     assert p.returncode == 0 and "from the checkpoint" in p.stdout, p.stderr
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("which", ["first", "second"])
+def test_a_signal_to_one_rank_ends_the_run_collectively(tmp_path, which):
+    """SIGTERM to a single rank (rank 0 or the worker): the other rank is told, every rank
+    flushes and ends through MPI_Finalize with status 3, nothing hangs."""
+    grid = tmp_path / "grid.toml"
+    grid.write_text("[grid]\nv_in = [5.0, 15.0, 30.0]\nD_t = [0.3, 0.5, 0.75]\n"
+                    "D_b = [0.6, 0.9, 1.2]\n")
+    out = tmp_path / "one.nc"
+    args = ["run", "--grid", str(grid), "--set", "N=641", "--checkpoint-every", "30",
+            "--out", str(out)]
+    log = tmp_path / "stderr.log"
+    with open(log, "w") as err:
+        proc = subprocess.Popen([mpiexec(), "-n", "2", sys.executable, "-m", "sweep"] + args,
+                                stdout=subprocess.DEVNULL, stderr=err, env=env())
+        try:
+            t0 = time.monotonic()
+            while not re.search(r"\b[1-9]\d*/27 cases", log.read_text()) \
+                    and time.monotonic() - t0 < 60:
+                time.sleep(0.05)
+            pids = sorted(_rank_pids(out))
+            assert len(pids) == 2, pids
+            os.kill(pids[0] if which == "first" else pids[1], signal.SIGTERM)
+            proc.wait(timeout=60)
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+    assert proc.returncode == 3, log.read_text()
+    assert "interrupted" in log.read_text()
+    assert any((tmp_path / "one.nc.parts").glob("part-*.npy"))
+    p = cli(args + ["--resume", "--quiet"], n=2)
+    assert p.returncode == 0 and "from the checkpoint" in p.stdout, p.stderr
+
+
 @pytest.mark.parametrize("extra, fragment", [
     (["--set", "bogus=1"], "unknown option 'bogus'"),
     (["--set", "N=80"], "odd integer"),
