@@ -275,6 +275,7 @@ def integrate(conn, node, sc, contacts, series, out):
                 if n_c < max_c:
                     contacts[n_c, Y.K_START] = t_cross
                     contacts[n_c, Y.K_END] = math.nan
+                    contacts[n_c, Y.K_WDAMP_START] = scale * W_damp
                 n_c += 1
                 c_imp = 0.0
                 c_fpk = 0.0
@@ -382,6 +383,8 @@ def integrate(conn, node, sc, contacts, series, out):
                 contacts[k, Y.K_ALPHA_PEAK] = c_apk
                 contacts[k, Y.K_VB_END] = vb_sync
                 contacts[k, Y.K_VMID_END] = vmid_sync
+                contacts[k, Y.K_WDAMP_END] = scale * W_damp
+                contacts[k, Y.K_WCONT_END] = scale * W_cont
 
         if rec_every > 0 and n % rec_every == 0 and n_rec < max_rec:
             row = series[n_rec]
@@ -449,6 +452,8 @@ def integrate(conn, node, sc, contacts, series, out):
                     contacts[k, Y.K_ALPHA_PEAK] = c_apk
                     contacts[k, Y.K_VB_END] = v_out
                     contacts[k, Y.K_VMID_END] = vmid_sync
+                    contacts[k, Y.K_WDAMP_END] = snap[5] * scale
+                    contacts[k, Y.K_WCONT_END] = snap[3] * scale
                 t_last_end = t_rupt
             t = t_rupt
             break

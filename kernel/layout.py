@@ -86,7 +86,10 @@ K_F_PEAK = 3         # peak force [N]
 K_ALPHA_PEAK = 4     # peak indentation [m]
 K_VB_END = 5         # block velocity at the end [m/s]
 K_VMID_END = 6       # mid-span velocity at the end [m/s]
-N_CONTACT_FIELDS = 7
+K_WDAMP_START = 7    # W_Damp at the start [J] (damping between contacts: start k+1 - end k)
+K_WDAMP_END = 8      # W_Damp at the end [J]
+K_WCONT_END = 9      # W_Cont at the end [J] (what the contacts have dissipated so far)
+N_CONTACT_FIELDS = 10
 
 # --- time series columns: series[k, column]
 S_T = 0              # time [s]

@@ -64,9 +64,12 @@ CONTACT_FIELDS: tuple[tuple[str, str, str], ...] = (
     ("alpha_peak", "m", "peak indentation"),
     ("v_b_end", "m s-1", "block velocity at the contact's end"),
     ("v_mid_end", "m s-1", "mid-span velocity at the contact's end"),
+    ("W_Damp_start", "J", "energy dissipated by damping up to the contact's start"),
+    ("W_Damp_end", "J", "energy dissipated by damping up to the contact's end"),
+    ("W_Cont_end", "J", "contact work up to the contact's end (dissipated in the contacts)"),
 )
 _CONTACT_SLOTS = (Y.K_START, Y.K_END, Y.K_IMPULSE, Y.K_F_PEAK, Y.K_ALPHA_PEAK, Y.K_VB_END,
-                  Y.K_VMID_END)
+                  Y.K_VMID_END, Y.K_WDAMP_START, Y.K_WDAMP_END, Y.K_WCONT_END)
 
 
 @dataclass(frozen=True)
@@ -171,6 +174,9 @@ def build_result(case: Case, p: ModelParams, rule: GroupRule, out: np.ndarray,
 def _message(status: str, v: dict[str, float], out: np.ndarray, n_c: int, rupt_contact: int,
              p: ModelParams) -> str:
     if status == "ok":
+        if np.isnan(out[Y.O_T_STOP_RULE]):
+            return f"block left for good after {n_c} contact(s); run to t_max = " \
+                   f"{p.t_max:g} s (the free stem had not settled: outputs over [0, t_max])"
         return f"block left for good after {n_c} contact(s); stop rule held at " \
                f"t = {out[Y.O_T_STOP_RULE]:.4g} s"
     if status == "ruptured":

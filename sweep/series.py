@@ -1,15 +1,18 @@
 """Time histories of one case -> a netCDF file readable by ``xarray.open_dataset``."""
 from __future__ import annotations
 
+import datetime as _dt
+import sys
 from pathlib import Path
 
 import numpy as np
 
 from kernel import SERIES_COLUMNS, CaseResult
-from kernel.result import CONTACT_FIELDS
+from kernel.result import CONTACT_FIELDS, INTEGERS, SCALARS
 
 from .cube import _attr_value
 from .ncfile import write_netcdf
+from .version import code_version
 
 
 def series_dataset(r: CaseResult):
@@ -28,11 +31,16 @@ def series_dataset(r: CaseResult):
         "contact": ("contact", np.arange(1, len(r.contacts) + 1, dtype=np.int32),
                     {"units": "1", "long_name": "contact number, in time order"})})
     rec = r.to_dict()
+    version, commit = code_version()
+    now = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
     attrs = {"Conventions": "CF-1.10", "kind": "stemsweep case series",
-             "title": "time histories of one stemsweep impact"}
-    for key in ("D_b", "D_t", "v_in", "R_D", "V_b", "status", "group", "zone", "n_contacts",
-                "t_c", "v_out", "dp_norm", "F_max", "M_max", "M_Elast", "M_Rupt", "dt", "message"):
-        attrs[key] = _attr_value(rec[key])
+             "title": "time histories of one stemsweep impact",
+             "code_version": version, "git_commit": commit or "unknown",
+             "history": f"{now}: stemsweep {' '.join(sys.argv[1:])}"}
+    for key in ("D_b", "D_t", "v_in", "R_D", "V_b", "status", "group", "zone", "message") \
+            + tuple(name for name, _ in INTEGERS) + tuple(name for name, _, _ in SCALARS):
+        attrs[key] = _attr_value(np.nan if rec[key] is None and key not in
+                                 ("group", "message", "status") else rec[key])
     for name, value in rec["options"].items():
         attrs[f"option_{name}"] = _attr_value(value)
     ds.attrs.update(attrs)
