@@ -106,28 +106,36 @@ def load_reference(path: Path):
 
 
 # ----------------------------------------------------------------------------- measure
-def measure(setting: Setting, refs, repeats: int):
+def measure_all(settings: list[Setting], refs, repeats: int) -> list[list[dict]]:
+    """Rows of every setting on every case.  The settings are interleaved case by case
+    (each case runs every setting back to back), so a drift of the machine's speed during
+    the run (another process, the clock) affects all settings alike and the ratios between
+    settings stay fair; timed one setting after the other, they did not."""
+    rows: list[list[dict]] = [[] for _ in settings]
+    for ref in refs:
+        for k, st in enumerate(settings):
+            rows[k].append(measure_one(st, ref, repeats))
+    return rows
+
+
+def measure_one(setting: Setting, ref, repeats: int) -> dict:
     from kernel import simulate
     p = setting.params
-    out = []
-    for ref in refs:
-        case = ref["bc"].case
-        try:
-            t, r, n = C.timed_median(lambda: simulate(case, p), repeats)
-        except Exception as e:  # a failed setting is a result, not a crash
-            out.append({"ref": ref, "failed": f"{type(e).__name__}: {e}", "time": float("nan")})
-            continue
-        row = {"ref": ref, "failed": "", "time": t, "loop": r.wall_time, "runs": n,
-               "status": r.status, "group": r.group or "", "zone": int(r.zone),
-               "energy_residual": float(r.energy_residual), "steps": int(r.steps)}
-        for q in ("dp_norm", "t_c", "F_max", "M_max"):
-            row[q] = float(r.values[q])
-            row[f"e_{q}"] = C.rel_err(row[q], ref[q])
-        row["group_ok"] = row["group"] == ref["group"]
-        row["zone_ok"] = row["zone"] == ref["zone"]
-        row["status_ok"] = row["status"] == ref["status"]
-        out.append(row)
-    return out
+    case = ref["bc"].case
+    try:
+        t, r, n = C.timed_median(lambda: simulate(case, p), repeats)
+    except Exception as e:  # a failed setting is a result, not a crash
+        return {"ref": ref, "failed": f"{type(e).__name__}: {e}", "time": float("nan")}
+    row = {"ref": ref, "failed": "", "time": t, "loop": r.wall_time, "runs": n,
+           "status": r.status, "group": r.group or "", "zone": int(r.zone),
+           "energy_residual": float(r.energy_residual), "steps": int(r.steps)}
+    for q in ("dp_norm", "t_c", "F_max", "M_max"):
+        row[q] = float(r.values[q])
+        row[f"e_{q}"] = C.rel_err(row[q], ref[q])
+    row["group_ok"] = row["group"] == ref["group"]
+    row["zone_ok"] = row["zone"] == ref["zone"]
+    row["status_ok"] = row["status"] == ref["status"]
+    return row
 
 
 def summarize(rows):
@@ -295,7 +303,7 @@ def main(argv=None) -> int:
              f"- cases: {len(sample)} of the grid sample ({sum(r['status'] == 'ruptured' for r in sample)} "
              f"ruptured in the reference), {len(fixed)} reference + hard cases; "
              f"{len(st_list)} settings; base options ModelParams(max_R_D=7)",
-             f"- timing: warm (kernel loaded in {t_compile:.2f} s before), one process, "
+             f"- timing: settings interleaved case by case; warm (kernel loaded in {t_compile:.2f} s before), one process, "
              f"perf_counter around each simulate() call, median of {repeats} calls for calls "
              "under 1 s; time per case = total over the sample / cases",
              f"- reference uncertainty (N={rattrs.get('levels_N', ['?', '?'])[-2]} vs "
@@ -306,8 +314,7 @@ def main(argv=None) -> int:
 
     results, all_rows = [], []
     t0 = time.perf_counter()
-    for st in st_list:
-        rows = measure(st, refs, repeats)
+    for st, rows in zip(st_list, measure_all(st_list, refs, repeats)):
         srows = [r for r in rows if r["ref"]["bc"].kind == "sample"]
         frows = [r for r in rows if r["ref"]["bc"].kind != "sample"]
         summ = {"sample": summarize(srows), "fixed": summarize(frows)}
