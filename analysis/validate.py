@@ -66,6 +66,7 @@ from typing import Any, Callable, Optional, Sequence
 
 import numpy as np
 
+from kernel.contact import contact_modulus
 from kernel.groups import GroupRule, classify, significant_contacts
 
 from . import cli, damage, groups as groups_mod, momentum, transitions
@@ -492,11 +493,6 @@ def share_inside(claim: Claim, values: np.ndarray) -> float:
 # ----------------------------------------------------------------------------------------
 # contact modulus (MODEL.md section 4): what a contact-stiffness variant did
 # ----------------------------------------------------------------------------------------
-def contact_modulus(E_R1: float, nu_1: float, E_R2: float, nu_2: float) -> float:
-    """E_R [Pa] from 1/E_R = (1 - nu_1^2)/E_R1 + (1 - nu_2^2)/E_R2."""
-    return 1.0 / ((1.0 - nu_1 ** 2) / E_R1 + (1.0 - nu_2 ** 2) / E_R2)
-
-
 def e_r2_for_factor(factor: float, E_R1: float, nu_1: float, E_R2: float,
                     nu_2: float) -> float:
     """The wood modulus E_R2 [Pa] that makes E_R (hence k_c) ``factor`` times its value."""

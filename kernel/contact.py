@@ -22,3 +22,9 @@ def contact_force(alpha, alpha_m, F_m, k_c, crook):
         r = alpha / alpha_m
         return F_m * r * r * math.sqrt(r), alpha_m, F_m
     return k_c * alpha * math.sqrt(alpha), alpha_m, F_m
+
+
+def contact_modulus(E_R1: float, nu_1: float, E_R2: float, nu_2: float) -> float:
+    """E_R [Pa] of the contact law: 1/E_R = (1 - nu_1^2)/E_R1 + (1 - nu_2^2)/E_R2 (plain
+    Python: used when building a scene, and by the analysis to read a cube's options)."""
+    return 1.0 / ((1.0 - nu_1 ** 2) / E_R1 + (1.0 - nu_2 ** 2) / E_R2)

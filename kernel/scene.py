@@ -15,6 +15,7 @@ import numpy as np
 
 from . import layout as Y
 from .case import Case
+from .contact import contact_modulus
 from .params import ModelParams
 from .stepsize import chain_gershgorin_rows, contact_tangent_bound, omega_max_bound, stable_dt
 
@@ -141,8 +142,7 @@ class Scene:
 def contact_stiffness(case: Case, p: ModelParams) -> float:
     """k_c = (4/3) E_R sqrt(R) [N m^-1.5], sphere of radius D_b/2 on a stem of radius D_t/2."""
     R = 1.0 / (2.0 / case.D_b + 2.0 / case.D_t)
-    E_R = 1.0 / ((1.0 - p.nu_1 ** 2) / p.E_R1 + (1.0 - p.nu_2 ** 2) / p.E_R2)
-    return 4.0 / 3.0 * E_R * math.sqrt(R)
+    return 4.0 / 3.0 * contact_modulus(p.E_R1, p.nu_1, p.E_R2, p.nu_2) * math.sqrt(R)
 
 
 def build_scene(case: Case, p: ModelParams, series_dt: float = 0.0) -> Scene:
