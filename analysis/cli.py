@@ -78,6 +78,12 @@ class Report:
     draw: Optional[Callable[[Path], list[str]]] = None
 
 
+def cube_report(cube: Any, res: dict, text: str,
+                draw: Optional[Callable[[Path], list[str]]] = None) -> Report:
+    """The Report of a script on ``cube``: its JSON is the cube's header plus ``res``."""
+    return Report(text, dict(payload_header(cube), **res), draw)
+
+
 def check_plot_path(path: Optional[str]) -> Optional[Path]:
     if path is None:
         return None

@@ -34,8 +34,7 @@ NOT_SIMULATED = ("excluded", "pending")
 ZONE_OF_MEANING = {"not_simulated": 0, "zone_1_elastic": 1, "zone_2_non_linear": 2,
                    "zone_3_rupture": 3}
 GROUP_NAMES = ("A", "B", "C")
-GROUP_RULE_OPTIONS = ("contact_min_impulse", "contact_min_force", "contact_merge_gap",
-                      "long_contact_ratio")
+GROUP_RULE_OPTIONS = tuple(GroupRule().as_dict())
 
 
 class InputError(Exception):

@@ -210,9 +210,8 @@ def work(args) -> cli.Report:
     if args.rd_bin > 100:
         raise InputError(f"--rd-bin {args.rd_bin}: too wide")
     res = analyse(cube, args.rd_bin)
-    payload = dict(cli.payload_header(cube), **res)
-    return cli.Report(render(res, cube, maps=args.maps), payload,
-                      lambda path: draw(res, cube, path))
+    return cli.cube_report(cube, res, render(res, cube, maps=args.maps),
+                           lambda path: draw(res, cube, path))
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:

@@ -384,8 +384,8 @@ def work(args) -> cli.Report:
                      "units": {"D_b": "m", "V_b": "m3", "rho_b": "kg m-3", "m_b": "kg"}},
            "target": "group A and zone 1 (status ok)",
            "per_velocity": per_v}
-    payload = dict(cli.payload_header(cube), **res)
-    return cli.Report(render(res, cube), payload, lambda path: draw(res, cube, path))
+    return cli.cube_report(cube, res, render(res, cube),
+                           lambda path: draw(res, cube, path))
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:

@@ -36,6 +36,7 @@ rupture (none when it broke during the first contact, whose course is unknown).
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections import Counter
 from dataclasses import dataclass
@@ -331,18 +332,12 @@ def draw(res: dict, path: Path) -> list[str]:
 def build_parser():
     p = cli.parser("groups", __doc__.split("\n\n")[0] + "\n\n" + __doc__.split("\n\n", 2)[2])
     g = p.add_argument_group("group rule (default: the values recorded in the cube)")
-    g.add_argument("--contact_min_impulse", type=cli.non_negative, metavar="FRAC",
-                   help="a contact counts if its impulse reaches this fraction of the first "
-                        "contact's [1] (sweep default 0.01)")
-    g.add_argument("--contact_min_force", type=cli.non_negative, metavar="FRAC",
-                   help="... and its peak force this fraction of the first contact's [1] "
-                        "(sweep default 0.01)")
-    g.add_argument("--contact_merge_gap", type=cli.non_negative, metavar="S",
-                   help="contacts separated by a shorter gap are one contact [s] "
-                        "(sweep default 0.001)")
-    g.add_argument("--long_contact_ratio", type=cli.positive, metavar="RATIO",
-                   help="group C: second contact at least this many times longer than the "
-                        "first [1], > 1 (sweep default 2)")
+    # one description of each threshold: the GroupRule field's own (kernel/groups.py)
+    for f in dataclasses.fields(GroupRule):
+        unit = f.metadata["unit"]
+        kind = cli.positive if f.name == "long_contact_ratio" else cli.non_negative
+        g.add_argument(f"--{f.name}", type=kind, metavar="S" if unit == "s" else "X",
+                       help=f"{f.metadata['doc']} [{unit}] (sweep default {f.default:g})")
     p.add_argument("--step", type=cli.positive, default=0.5, metavar="FRAC",
                    help="sensitivity: move each threshold by -FRAC and +FRAC of its value "
                         "[1] (default: %(default)s, i.e. +-50 %%)")
@@ -363,8 +358,8 @@ def work(args) -> cli.Report:
         raise InputError(f"--long_contact_ratio {kw['long_contact_ratio']}: must be > 1")
     rule = GroupRule(**kw)
     res = analyse(cube, rule, args.step)
-    payload = dict(cli.payload_header(cube), **res)
-    return cli.Report(render(res, cube), payload, lambda path: draw(res, path))
+    return cli.cube_report(cube, res, render(res, cube),
+                           lambda path: draw(res, path))
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:

@@ -179,8 +179,8 @@ def build_parser():
 def work(args) -> cli.Report:
     cube = open_cube(args.cube, require=("dp_norm",))
     res = analyse(cube, with_ruptured=args.with_ruptured)
-    payload = dict(cli.payload_header(cube), **res)
-    return cli.Report(render(res, cube), payload, lambda path: draw(res, cube, path))
+    return cli.cube_report(cube, res, render(res, cube),
+                           lambda path: draw(res, cube, path))
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:

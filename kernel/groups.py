@@ -30,6 +30,7 @@ threshold changes by +-50 %.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from typing import Optional, Sequence
@@ -54,6 +55,10 @@ class GroupRule:
     contact_merge_gap: float = _opt(1e-3, "s", "contacts closer than this are one contact")
     long_contact_ratio: float = _opt(2.0, "1", "a second contact this many times longer "
                                      "than the first makes group C")
+
+    def as_dict(self) -> dict[str, float]:
+        """Threshold name -> value, in declaration order."""
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
 
     def __post_init__(self) -> None:
         for name in ("contact_min_impulse", "contact_min_force", "contact_merge_gap"):

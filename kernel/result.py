@@ -106,7 +106,7 @@ class CaseResult:
         c = self.case
         d: dict[str, Any] = {"D_b": c.D_b, "D_t": c.D_t, "v_in": c.v_in, "R_D": c.R_D,
                              "V_b": c.V_b}
-        d["options"] = {**self.params.as_dict(), **_rule_dict(self.rule)}
+        d["options"] = {**self.params.as_dict(), **self.rule.as_dict()}
         d.update(status=self.status, message=self.message, group=self.group, zone=self.zone,
                  n_contacts=self.n_contacts, n_counted_contacts=self.n_counted_contacts,
                  contacts=self.contact_dicts(),
@@ -114,10 +114,6 @@ class CaseResult:
         for name, _, _ in SCALARS:
             d[name] = _json_float(self.values[name])
         return d
-
-
-def _rule_dict(rule: GroupRule) -> dict[str, float]:
-    return {k: getattr(rule, k) for k in rule.__dataclass_fields__}
 
 
 def _json_float(x: float) -> Optional[float]:

@@ -20,7 +20,7 @@ from .records import GROUPS, NO_RUPTURE, STATUS_CODE, STATUSES, ZONES
 CUBE_KIND = "stemsweep results cube"
 
 
-def _attr_value(v: Any) -> Any:
+def attr_value(v: Any) -> Any:
     """netCDF attributes cannot be booleans or None."""
     if isinstance(v, bool):
         return "true" if v else "false"
@@ -89,7 +89,7 @@ def build_cube(grid: Grid, records: np.ndarray, attrs: dict[str, Any]):
                     {"units": "1", "long_name": "contact number, in time order"}),
     }
     ds = xr.Dataset(data_vars=data_vars, coords=coords)
-    ds.attrs.update({k: _attr_value(v) for k, v in attrs.items()})
+    ds.attrs.update({k: attr_value(v) for k, v in attrs.items()})
     return ds
 
 

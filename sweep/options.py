@@ -6,7 +6,6 @@ Precedence, lowest first: defaults, the grid file's ``[model]`` table, its ``[gr
 """
 from __future__ import annotations
 
-import dataclasses
 import hashlib
 import json
 from dataclasses import dataclass
@@ -25,8 +24,7 @@ class Options:
 
     def as_dict(self) -> dict[str, Any]:
         """Every option name -> value (model first, then the group rule)."""
-        return {**self.model.as_dict(),
-                **{f.name: getattr(self.rule, f.name) for f in dataclasses.fields(self.rule)}}
+        return {**self.model.as_dict(), **self.rule.as_dict()}
 
     def digest(self) -> str:
         """Short hash of every option value (checkpoints and parts refuse a mismatch)."""

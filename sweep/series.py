@@ -10,7 +10,7 @@ import numpy as np
 from kernel import SERIES_COLUMNS, CaseResult
 from kernel.result import CONTACT_FIELDS, INTEGERS, SCALARS
 
-from .cube import _attr_value
+from .cube import attr_value
 from .ncfile import write_netcdf
 from .version import code_version
 
@@ -39,10 +39,10 @@ def series_dataset(r: CaseResult):
              "history": f"{now}: stemsweep {' '.join(sys.argv[1:])}"}
     for key in ("D_b", "D_t", "v_in", "R_D", "V_b", "status", "group", "zone", "message") \
             + tuple(name for name, _ in INTEGERS) + tuple(name for name, _, _ in SCALARS):
-        attrs[key] = _attr_value(np.nan if rec[key] is None and key not in
+        attrs[key] = attr_value(np.nan if rec[key] is None and key not in
                                  ("group", "message", "status") else rec[key])
     for name, value in rec["options"].items():
-        attrs[f"option_{name}"] = _attr_value(value)
+        attrs[f"option_{name}"] = attr_value(value)
     ds.attrs.update(attrs)
     return ds
 
