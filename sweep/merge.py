@@ -3,9 +3,14 @@
 The parts must come from the same grid and options and cover parts 0 .. N-1 once each;
 a missing part is named and refused, or with ``allow_missing`` its cells are written as
 ``pending`` (attribute ``missing_parts``), so the cube can be completed later by merging
-again with the part.  The merged cube is built by the same code from the same records as
-a single run's cube, so its data are bit-identical to it; only the run attributes (times,
-ranks, history) differ.
+again with the part.  The merged cube is written by the same code from the same records as
+a single run's cube (``cube.slab_values``), so its data are bit-identical to it; only the
+run attributes (times, ranks, history) differ.
+
+The merge goes slab by slab (``cube.Layout``): for each slab it reads the records of that
+slab from the parts that hold any (an ensemble's parts hold sample ranges, so one or two
+parts per slab; a strided split's every part) and writes the slab; memory is one slab of
+values plus one part's slab at a time, whatever the size of the cube.
 """
 from __future__ import annotations
 
@@ -18,85 +23,119 @@ import numpy as np
 from kernel import ParameterError
 
 from . import records
-from .cube import CUBE_KIND, build_cube, records_from_cube
-from .grid import Grid
-from .ncfile import write_error, write_netcdf
-from .space import kept_cases
+from .cube import CUBE_KIND, records_from_slab, slab_values
+from .cube_file import CubeFile, CubeReader
+from .ncfile import write_error
+from .space import kept_cases, part_cases, part_sample_range
 
 SIMULATED = ("ok", "ruptured", "unresolved", "unstable", "failed")
 
 
-def _grid_of(ds) -> Grid:
-    return Grid(v_in=tuple(float(x) for x in ds.attrs["grid_v_in"]),
-                D_b=tuple(float(x) for x in ds.attrs["grid_D_b"]),
-                D_t=tuple(float(x) for x in ds.attrs["grid_D_t"]),
-                max_R_D=float(ds.attrs["grid_max_R_D"]), source=str(ds.attrs["grid_source"]))
+def open_parts(paths: list[Path]) -> tuple[dict[tuple[int, int], CubeReader], str]:
+    """The part cubes by (K, N), checked to belong together; and the grid digest of the
+    whole run."""
+    opened: list[CubeReader] = []
+    try:
+        return _check_parts(paths, opened)
+    except ParameterError:
+        for cube in opened:
+            cube.close()
+        raise
 
 
-def merge(paths: list[Path], allow_missing: bool = False):
-    import xarray as xr
-
-    parts = {}
-    first = None
+def _check_parts(paths: list[Path], opened: list[CubeReader]):
+    parts: dict[tuple[int, int], CubeReader] = {}
     for path in paths:
         try:
-            ds = xr.open_dataset(path)
-        except (OSError, ValueError) as e:
-            raise ParameterError(f"{path}: not a readable netCDF file ({e})") from None
-        if ds.attrs.get("kind") != CUBE_KIND:
+            cube = CubeReader(path)
+        except (OSError, KeyError, ValueError) as e:
+            raise ParameterError(f"{path}: not a readable stemsweep cube ({e})") from None
+        opened.append(cube)
+        if cube.attrs.get("kind") != CUBE_KIND:
             raise ParameterError(f"{path}: not a stemsweep cube")
-        part = str(ds.attrs.get("part", ""))
+        part = str(cube.attrs.get("part", ""))
         k, _, n = part.partition("/")
         if not (k.isdigit() and n.isdigit()):
             raise ParameterError(f"{path}: not a part cube (part = {part!r}); "
                                  "made by 'run --part K/N'")
-        key = (int(k), int(n))
-        if first is None:
-            first = ds
-        base = str(first.attrs["grid_digest"]).split("-part")[0]
-        if str(ds.attrs["grid_digest"]).split("-part")[0] != base or \
-                ds.attrs["options_digest"] != first.attrs["options_digest"]:
+        base = str(opened[0].attrs["grid_digest"]).split("-part")[0]
+        if str(cube.attrs["grid_digest"]).split("-part")[0] != base or \
+                cube.attrs["options_digest"] != opened[0].attrs["options_digest"]:
             raise ParameterError(f"{path}: made with another grid or other options than "
                                  f"{paths[0]}")
+        key = (int(k), int(n))
         if key in parts:
             raise ParameterError(f"{path}: part {part} given twice")
-        parts[key] = ds
-    n_parts = {n for _, n in parts}
-    if len(n_parts) != 1:
+        parts[key] = cube
+    if len({n for _, n in parts}) != 1:
         raise ParameterError(f"parts of different splits: {sorted(parts)}")
-    n = n_parts.pop()
+    return parts, base
+
+
+def merge(paths: list[Path], out: Path, allow_missing: bool = False) -> tuple[int, int, str]:
+    """Merge the part cubes ``paths`` into ``out``; returns (cases, pending cases, the
+    missing parts).  ParameterError for parts that do not belong together."""
+    parts, base = open_parts(paths)
+    try:
+        return _merge(parts, base, out, allow_missing)
+    finally:
+        for cube in parts.values():
+            cube.close()
+
+
+def _merge(parts: dict, base: str, out: Path, allow_missing: bool) -> tuple[int, int, str]:
+    n = next(iter(parts))[1]
     missing = sorted(set(range(n)) - {k for k, _ in parts})
     names = ", ".join(f"{k}/{n}" for k in missing)
     if missing and not allow_missing:
         raise ParameterError(f"missing part(s) {names} (pass --allow-missing to write their "
                              "cells as pending)")
-    grid = _grid_of(first)
-    dtype = records.record_dtype(first.sizes["contact"])
-    allrec = np.concatenate([records_from_cube(ds, dtype, SIMULATED) for ds in parts.values()])
-    # an ensemble's parts: the sampled values (the same in every part: the ensemble's
-    # digest is in grid_digest) and the cases of every sample
-    samples = {name: v.values for name, v in first.data_vars.items() if v.dims == ("sample",)}
-    kept = kept_cases(grid, first.sizes.get("sample", 1))
-    expected = np.concatenate([kept[k::n] for k, _ in parts]) if parts else kept
-    if len(allrec) != len(expected) or \
-            not np.array_equal(np.sort(allrec["case"]), np.sort(expected)):
-        raise ParameterError("the parts do not cover their kept cases exactly once")
-    if missing:
-        absent = np.setdiff1d(kept, allrec["case"])
-        allrec = np.concatenate([allrec, records.pending(
-            absent, f"pending: part(s) {names} missing from the merge", dtype)])
+    first = next(iter(parts.values()))
+    layout = first.layout
+    grid, samples = layout.grid, max(layout.n_samples, 1)
+    dtype = records.record_dtype(layout.max_contacts)
+    kept = kept_cases(grid, samples)
+    expected = {key: part_cases(kept, key, grid.size, samples) for key in parts}
     attrs = dict(first.attrs)
     now = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
     attrs.update(part="all", grid_digest=base, missing_parts=names or "none",
-                 start_time=min(str(ds.attrs["start_time"]) for ds in parts.values()),
+                 start_time=min(str(c.attrs["start_time"]) for c in parts.values()),
                  end_time=now,
-                 mpi_ranks=int(sum(int(ds.attrs["mpi_ranks"]) for ds in parts.values())),
+                 mpi_ranks=int(sum(int(c.attrs["mpi_ranks"]) for c in parts.values())),
                  history="\n".join([f"{now}: stemsweep merge of {n} parts"] +
-                                   [str(ds.attrs["history"]) for ds in parts.values()]))
-    merged = build_cube(grid, allrec, attrs, samples or None)
-    for ds in parts.values():
-        ds.close()
-    return merged
+                                   [str(c.attrs["history"]) for c in parts.values()]))
+    pending_message = f"pending: part(s) {names} missing from the merge"
+    cases = n_pending = 0
+    cube = CubeFile(out, layout, attrs)
+    try:
+        for s in range(layout.slabs):
+            lo, hi = layout.slab_range(s)
+            f_lo, f_hi = lo * layout.row_cells, hi * layout.row_cells
+            chunks = []
+            for key, part in parts.items():
+                if layout.samples:
+                    p_lo, p_hi = part_sample_range(key, samples)
+                    if p_hi <= lo or p_lo >= hi:
+                        continue                       # none of this part's samples here
+                rec = records_from_slab(part.read(lo, hi), f_lo, dtype, SIMULATED)
+                exp = expected[key]
+                want = exp[np.searchsorted(exp, f_lo):np.searchsorted(exp, f_hi)]
+                if not np.array_equal(rec["case"], want):
+                    raise ParameterError(f"{part.path}: its cases are not those of part "
+                                         f"{key[0]}/{key[1]} (the parts do not cover their "
+                                         "kept cases exactly once)")
+                chunks.append(rec)
+            rec = np.concatenate(chunks) if chunks else np.zeros(0, dtype=dtype)
+            in_slab = kept[np.searchsorted(kept, f_lo):np.searchsorted(kept, f_hi)]
+            absent = np.setdiff1d(in_slab, rec["case"])
+            cube.write(lo, hi, slab_values(layout, rec, lo, hi, absent, pending_message))
+            cases += len(in_slab)
+            n_pending += len(absent)
+        cube.finish({})
+    except BaseException:
+        cube.abandon()
+        raise
+    return cases, n_pending, names
 
 
 def merge_main(args) -> int:
@@ -106,20 +145,15 @@ def merge_main(args) -> int:
             raise ParameterError(f"--out {out} exists: pass --force to overwrite it")
         if not out.resolve().parent.is_dir():
             raise ParameterError(f"--out {out}: directory does not exist")
-        ds = merge([Path(p) for p in args.parts], args.allow_missing)
+        cases, n_pending, names = merge([Path(p) for p in args.parts], out,
+                                        args.allow_missing)
     except ParameterError as e:
         sys.stderr.write(f"stemsweep merge: error: {e}\n")
         return 2
-    try:
-        write_netcdf(ds, out)
-    except Exception as e:  # disk full, I/O error: the parts are untouched
+    except (OSError, RuntimeError) as e:  # disk full, I/O error: the parts are untouched
         sys.stderr.write(f"stemsweep merge: error: cannot write {out} ({write_error(e)}); "
-                         "the parts are "
-                         "untouched\n")
+                         "the parts are untouched\n")
         return 1
-    n_pending = int((ds["status"] == records.STATUS_CODE["pending"]).sum())
-    print(f"wrote {out}: {int((ds['status'] != records.STATUS_CODE['excluded']).sum())} "
-          f"cases from {len(args.parts)} parts"
-          + (f"; {n_pending} pending (missing part(s) {ds.attrs['missing_parts']})"
-             if n_pending else ""))
+    print(f"wrote {out}: {cases} cases from {len(args.parts)} parts"
+          + (f"; {n_pending} pending (missing part(s) {names})" if n_pending else ""))
     return 0

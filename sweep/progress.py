@@ -15,8 +15,11 @@ def _clock(seconds: float) -> str:
 
 
 class Progress:
-    def __init__(self, total: int, stream: TextIO = sys.stderr, label: str = "cases") -> None:
+    def __init__(self, total: int, stream: TextIO = sys.stderr, label: str = "cases",
+                 start: int = 0) -> None:
+        """``start``: cases done before (a resume), not counted in the rate."""
         self.total = total
+        self.start = start
         self.stream = stream
         self.label = label
         self.tty = hasattr(stream, "isatty") and stream.isatty()
@@ -27,7 +30,7 @@ class Progress:
 
     def _line(self, done: int) -> str:
         elapsed = time.monotonic() - self.t0
-        rate = done / elapsed if elapsed > 0 else 0.0
+        rate = (done - self.start) / elapsed if elapsed > 0 else 0.0
         left = (self.total - done) / rate if rate > 0 else float("nan")
         pct = 100.0 * done / self.total if self.total else 100.0
         eta = _clock(left) if left == left else "?"

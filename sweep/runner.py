@@ -28,8 +28,8 @@ from . import checkpoint, faults, records
 from .grid import Grid, check_count, resolve_grid
 from .lock import RunLock, pid_alive
 from .options import Options, build_options, parse_assignments
-from .space import CaseSpace
-from .cube import CUBE_KIND
+from .space import CaseSpace, part_cases
+from .cube import CUBE_KIND, Layout
 from .version import code_version
 
 EXIT_BAD_INPUT = 2
@@ -50,6 +50,7 @@ class Plan:
     part: Optional[tuple[int, int]]
     started: str
     space: CaseSpace            # the cases: grid cells, or samples x cells (ensemble)
+    layout: Layout              # the cube's shape and slabs
 
 
 def parse_part(text: Optional[str]) -> Optional[tuple[int, int]]:
@@ -65,13 +66,13 @@ def parse_part(text: Optional[str]) -> Optional[tuple[int, int]]:
     return k_i, n_i
 
 
-def part_cases(kept: np.ndarray, part: Optional[tuple[int, int]]) -> np.ndarray:
-    """The kept cases of part K of N: every N-th, starting at K (strided, so each part gets
-    a similar mix of cheap and costly cases)."""
-    if part is None:
-        return kept
-    k, n = part
-    return kept[k::n]
+def slab_order(cases: np.ndarray, slab_cases: int) -> np.ndarray:
+    """``cases`` (ascending) slab after slab, each slab in ``hand_out_order``: parts then
+    hold one slab each, mostly, and the cube's slabs complete one after the other."""
+    if len(cases) == 0:
+        return cases
+    bounds = np.flatnonzero(np.diff(cases // slab_cases)) + 1
+    return np.concatenate([hand_out_order(c) for c in np.split(cases, bounds)])
 
 
 def hand_out_order(cases: np.ndarray) -> np.ndarray:
@@ -134,20 +135,22 @@ def prepare(args, size: int, lock_out: list) -> tuple[Plan, np.ndarray, Optional
     checkpoint.remove_stale_temps(parent, out.name)
     checkpoint.remove_stale_temps(checkpoint.parts_dir(out))
     kept = space.kept_indices()
-    expected = part_cases(kept, part)
+    expected = part_cases(kept, part, grid.size, space.samples)
     if len(expected) == 0:
         raise ParameterError("the grid holds no case with D_b/D_t <= max_R_D"
                              + (" in this part" if part else ""))
     dtype = records.record_dtype(options.model.max_contacts)
+    layout = Layout(grid, options.model.max_contacts, space.table)
     manifest = {
         "grid_digest": space.digest() + (f"-part{part[0]}of{part[1]}" if part else ""),
         "options_digest": options.digest(),
         "record_dtype": str(dtype.descr),
+        "slab_cases": layout.slab_cases,
         "grid_source": grid.source,
         "cases": int(len(expected)),
     }
     parts = checkpoint.parts_dir(out)
-    done = np.zeros(0, dtype=dtype)
+    done = np.zeros(0, dtype=np.int64)
     if args.force:
         checkpoint.remove(parts)
         if out.exists():
@@ -155,22 +158,22 @@ def prepare(args, size: int, lock_out: list) -> tuple[Plan, np.ndarray, Optional
     elif args.resume:
         if parts.exists():
             found = checkpoint.load(parts, manifest, dtype, expected)
-            done = found.records
+            done = found.cases
             sys.stderr.write("stemsweep run: " + found.line(
                 parts, len(expected) - len(done)) + "\n")
             if found.manifest != "ok":
                 checkpoint.create(parts, manifest)
         elif out.exists():
             return (Plan(grid, options, out, parts, np.zeros(0, np.int64), expected, "", manifest,
-                         part, "", space), done,
+                         part, "", space, layout), done,
                     _finished_cube_reason(out, manifest))
-    todo = np.setdiff1d(expected, done["case"])
+    todo = np.setdiff1d(expected, done)
     if not parts.exists():
         checkpoint.create(parts, manifest)
     run_id = _dt.datetime.now().strftime("%Y%m%dT%H%M%S") + "-" + uuid.uuid4().hex[:6]
     started = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
-    return (Plan(grid, options, out, parts, hand_out_order(todo), expected, run_id, manifest,
-                 part, started, space), done, None)
+    return (Plan(grid, options, out, parts, slab_order(todo, layout.slab_cases), expected,
+                 run_id, manifest, part, started, space, layout), done, None)
 
 
 def resolve_ensemble(args):
@@ -207,11 +210,11 @@ def _number(text: str, what: str):
 
 
 def _finished_cube_reason(out: Path, manifest: dict) -> str:
-    import xarray as xr
+    from .cube_file import CubeReader
     try:
-        with xr.open_dataset(out) as ds:
-            same = (ds.attrs.get("grid_digest") == manifest["grid_digest"]
-                    and ds.attrs.get("options_digest") == manifest["options_digest"])
+        with CubeReader(out) as cube:
+            same = (cube.attrs.get("grid_digest") == manifest["grid_digest"]
+                    and cube.attrs.get("options_digest") == manifest["options_digest"])
     except Exception as e:  # unreadable: not ours to overwrite silently
         raise ParameterError(f"--resume: {out} exists but cannot be read ({e}); "
                              "use --force to overwrite it") from None
@@ -339,8 +342,9 @@ def _run_planned(comm, plan: Plan, done: Optional[np.ndarray], interrupted: _Int
     quiet_barrier(comm)
 
     writer = checkpoint.PartWriter(plan.parts, plan.run_id, rank, dtype, flush_every,
-                                   key=checkpoint.manifest_key(plan.manifest))
-    mine: list[np.ndarray] = []
+                                   key=checkpoint.manifest_key(plan.manifest),
+                                   slab_cases=plan.layout.slab_cases)
+    computed = [0]
     busy = [0.0]
     # where every rank runs, so that a rank can tell that a peer died (see _PeerWatch)
     watch = _PeerWatch(comm, comm.allgather((socket.gethostname(), os.getpid())), plan,
@@ -363,7 +367,7 @@ def _run_planned(comm, plan: Plan, done: Optional[np.ndarray], interrupted: _Int
             rec = records.from_result(flat, r, dtype)
         except Exception as e:  # recorded, reported at the end; the sweep goes on
             rec = records.failed(flat, f"{type(e).__name__}: {e}", dtype)
-        mine.append(rec)
+        computed[0] += 1
         save(lambda: writer.add(rec))
         busy[0] += time.perf_counter() - t
 
@@ -371,7 +375,7 @@ def _run_planned(comm, plan: Plan, done: Optional[np.ndarray], interrupted: _Int
     total = len(plan.expected)
     t_work = time.perf_counter()
     if rank == 0:
-        progress = None if quiet else Progress(total)
+        progress = None if quiet else Progress(total, start=n_before)
         if progress:
             progress.update(n_before)
         def report(k: int) -> None:
@@ -411,48 +415,38 @@ def _run_planned(comm, plan: Plan, done: Optional[np.ndarray], interrupted: _Int
         MPI.Finalize()
         os._exit(EXIT_FAILED if failures else EXIT_INTERRUPTED)
 
-    local = np.concatenate(mine) if mine else np.zeros(0, dtype=dtype)
-    gathered = comm.gather(local, root=0)
-    stats = comm.gather((len(local), busy[0], compile_s), root=0)
+    stats = comm.gather((computed[0], busy[0], compile_s), root=0)
     if rank != 0:
         quiet_barrier(comm, watch=watch)      # sleep while rank 0 writes the cube
         return 0
     if progress:
         # workers report at their requests, a chunk behind: the gather has the true count
-        progress.update(n_before + sum(len(g) for g in gathered))
+        progress.update(n_before + sum(s[0] for s in stats))
         progress.finish()
 
-    allrec = np.concatenate([done] + gathered)
-    _, first = np.unique(allrec["case"], return_index=True)
-    allrec = allrec[first]
-    missing = np.setdiff1d(plan.expected, allrec["case"])
-    if len(missing):
-        raise RuntimeError(f"{len(missing)} cases have no record (first: {missing[:5]})")
-    if plan.part is not None:
-        allrec = _with_pending(plan, allrec, dtype)
+    from .assemble import assemble
+    from .ncfile import write_error
     ended = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
-    from .cube import build_cube
-    from .ncfile import write_error, write_netcdf
     attrs = cube_attributes(plan, size, ended)
-    attrs.update(run_stats(stats, span, size, len(done) if done is not None else 0))
-    if plan.space.ensemble is not None:
-        refined, changed = refinement_counts(plan, allrec)
-        attrs["ensemble_refined_cases"] = refined
-        attrs["ensemble_status_changed_cases"] = changed
-    ds = build_cube(plan.grid, allrec, attrs, plan.space.table or None)
+    attrs.update(run_stats(stats, span, size, n_before))
+    t_write = time.perf_counter()
     try:
-        write_netcdf(ds, plan.out)
-    except Exception as e:  # disk full, I/O error: the checkpoint holds every case
+        tally = assemble(plan.parts, plan.manifest, plan.layout, plan.expected,
+                         plan.space.kept_indices(), plan.out, attrs, opts.model.N,
+                         plan.space.ensemble is not None)
+    except (OSError, RuntimeError) as e:
+        # disk full, I/O error: the checkpoint holds every case
         sys.stderr.write(f"stemsweep run: error: cannot write the cube {plan.out} "
                          f"({write_error(e)}); every case is checkpointed in {plan.parts}: "
                          "make room and rerun with --resume\n")
         return EXIT_FAILED
     finally:
         quiet_barrier(comm)
+    write_s = time.perf_counter() - t_write
     faults.at("cube-done", 0)
     checkpoint.remove(plan.parts)
     wall = time.perf_counter() - t_start
-    print(summary(plan, allrec, stats, n_before, wall, span, size))
+    print(summary(plan, tally, stats, n_before, wall, span, size, write_s))
     return 0
 
 
@@ -512,13 +506,6 @@ def run_stats(stats, span: float, size: int, n_before: int) -> dict:
             "run_parallel_efficiency": float(sum(busy) / (size * span)) if span > 0 else 0.0}
 
 
-def _with_pending(plan: Plan, allrec: np.ndarray, dtype: np.dtype) -> np.ndarray:
-    """A part cube holds every kept case; those of other parts are 'pending'."""
-    others = np.setdiff1d(plan.space.kept_indices(), plan.expected)
-    return np.concatenate([allrec, records.pending(others, "pending: computed in another part",
-                                                   dtype)])
-
-
 def cube_attributes(plan: Plan, size: int, ended: str) -> dict:
     version, commit = code_version()
     g = plan.grid
@@ -566,14 +553,6 @@ def cube_attributes(plan: Plan, size: int, ended: str) -> dict:
     return attrs
 
 
-def refinement_counts(plan: Plan, allrec: np.ndarray) -> tuple[int, int]:
-    """(cases refined beyond the first N, cases whose status changed under refinement);
-    (0, 0) with error control off."""
-    sim = allrec[(allrec["status"] <= 3) & (allrec["dp_converged"] >= 0)]
-    return (int(np.sum(sim["N"] > plan.options.model.N)),
-            int(np.sum(sim["status_changed"] == 1)))
-
-
 def options_set(options: Options) -> list[str]:
     """``NAME=VALUE`` for every option that differs from its default; parsed back by
     ``--set`` to the same value (repr of floats)."""
@@ -587,11 +566,9 @@ def options_set(options: Options) -> list[str]:
     return out
 
 
-def summary(plan: Plan, allrec: np.ndarray, stats, n_before: int, wall: float, span: float,
-            size: int) -> str:
-    st = Counter(records.STATUSES[s] for s in allrec["status"])
-    gr = Counter(records.GROUPS[g] for g in allrec["group"][allrec["status"] <= 1])
-    zo = Counter(records.ZONES[z] for z in allrec["zone"][allrec["status"] <= 1])
+def summary(plan: Plan, tally, stats, n_before: int, wall: float, span: float,
+            size: int, write_s: float) -> str:
+    st, gr, zo = tally.status, tally.group, tally.zone
     computed = sum(s[0] for s in stats)
     busy = [s[1] for s in stats]
     eff = sum(busy) / (size * span) if span > 0 else float("nan")
@@ -601,27 +578,24 @@ def summary(plan: Plan, allrec: np.ndarray, stats, n_before: int, wall: float, s
              "  group:  " + ", ".join(f"{k} {gr[k]}" for k in records.GROUPS if gr[k]),
              "  zone:   " + ", ".join(f"{k} {zo[k]}" for k in records.ZONES if zo[k]),
              f"  wall {wall:.2f} s (compile/load {max(s[2] for s in stats):.2f} s, cases "
-             f"{span:.2f} s), {computed / span if span > 0 else 0:.1f} cases/s on {size} rank(s)",
+             f"{span:.2f} s, cube {write_s:.2f} s), "
+             f"{computed / span if span > 0 else 0:.1f} cases/s on {size} rank(s)",
              f"  load balance: busy {min(busy):.2f}..{max(busy):.2f} s per rank, "
              f"parallel efficiency {100 * eff:.1f} %",
              f"  cases per rank: {', '.join(str(s[0]) for s in stats)}"]
-    sim = allrec[allrec["status"] <= 3]
-    if np.any(sim["dp_converged"] >= 0):   # error control on: final N, tolerance not met
-        ns = Counter(int(n) for n in sim["N"])
+    if tally.checked:   # error control on: final N, tolerance not met
+        ns = tally.final_N
         lines.append("  error control: final N " + ", ".join(f"{n}: {ns[n]}" for n in sorted(ns))
-                     + f"; dp_tolerance not met: {int(np.sum(sim['dp_converged'] == 0))}")
-        refined, changed = refinement_counts(plan, allrec)
-        lines.append(f"  refinement: {refined} cases refined beyond N = {plan.options.model.N}, "
-                     f"{changed} of them changed status (e.g. ok <-> ruptured)")
-    bad = allrec[np.isin(allrec["status"], [records.STATUS_CODE["failed"],
-                                            records.STATUS_CODE["unstable"],
-                                            records.STATUS_CODE["unresolved"]])]
-    for rec in bad[:10]:
-        c = plan.space.case(int(rec["case"]))
-        where = (f"sample {plan.space.sample_of(int(rec['case']))} "
+                     + f"; dp_tolerance not met: {tally.not_met}")
+        lines.append(f"  refinement: {tally.refined} cases refined beyond N = "
+                     f"{plan.options.model.N}, {tally.changed} of them changed status "
+                     "(e.g. ok <-> ruptured)")
+    for flat, status, message in tally.bad:
+        c = plan.space.case(flat)
+        where = (f"sample {plan.space.sample_of(flat)} "
                  if plan.space.ensemble is not None else "")
-        lines.append(f"  ! {records.STATUSES[rec['status']]} {where}D_b={c.D_b:.4g} D_t={c.D_t:.4g} "
-                     f"v_in={c.v_in:g}: {rec['message'].decode()}")
-    if len(bad) > 10:
-        lines.append(f"  ! ... {len(bad) - 10} more")
+        lines.append(f"  ! {status} {where}D_b={c.D_b:.4g} D_t={c.D_t:.4g} "
+                     f"v_in={c.v_in:g}: {message}")
+    if tally.bad_count > len(tally.bad):
+        lines.append(f"  ! ... {tally.bad_count - len(tally.bad)} more")
     return "\n".join(lines)

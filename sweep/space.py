@@ -31,6 +31,28 @@ def kept_cases(grid: Grid, samples: int = 1) -> np.ndarray:
     return (starts[:, None] + grid.kept_indices()[None, :]).ravel()
 
 
+def part_sample_range(part: tuple[int, int], samples: int) -> tuple[int, int]:
+    """Samples [lo, hi) of part K of N of an ensemble."""
+    k, n = part
+    return k * samples // n, (k + 1) * samples // n
+
+
+def part_cases(kept: np.ndarray, part: Optional[tuple[int, int]], cells: int = 1,
+               samples: int = 1) -> np.ndarray:
+    """The kept cases (ascending flat indices) of part K of N of a job array (``--part``).
+    Without an ensemble every N-th, starting at K (strided, so each part gets a similar
+    mix of cheap and costly cases).  An ensemble (``samples`` > 1 of ``cells`` grid cells)
+    is split by sample ranges, ``part_sample_range``: a part computes whole samples, so
+    its cube's slabs are its own and a merge reads each slab from the parts that hold it."""
+    if part is None:
+        return kept
+    k, n = part
+    if samples > 1:
+        lo, hi = part_sample_range(part, samples)
+        return kept[(kept >= lo * cells) & (kept < hi * cells)]
+    return kept[k::n]
+
+
 @dataclass(frozen=True)
 class CaseSpace:
     """Cells x samples.  ``table``: option name -> (S,) sampled values (empty without an

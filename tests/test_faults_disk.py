@@ -54,7 +54,7 @@ def _usable(parts) -> int:
     found = checkpoint.load(parts, manifest, records.record_dtype(16))
     assert found.damaged == [] and found.foreign == [] and found.manifest == "ok"
     assert not [x for x in os.listdir(parts) if x.startswith(".")], os.listdir(parts)
-    return len(found.records)
+    return len(found.cases)
 
 
 def _resume_completes(ref, out) -> None:

@@ -7,7 +7,8 @@ import pytest
 from kernel import ParameterError
 from sweep.grid import default_grid, load_grid
 from sweep.options import build_options, parse_assignments
-from sweep.runner import hand_out_order, part_cases
+from sweep.runner import hand_out_order
+from sweep.space import part_cases
 
 
 def test_default_grid_is_model_md_section_8():
