@@ -25,6 +25,12 @@ from .grid import Grid
 
 from .ncfile import COMPRESSION
 
+# HDF5 chunk cache per variable.  netCDF's default (64 MiB per variable, here 45 of them)
+# fills as the file grows: rank 0 reached 785 MB assembling 354,816 cases against 236 MB
+# with this; a slab covers whole chunks, written once, so a small cache loses nothing.
+CHUNK_CACHE_BYTES = 1 << 20
+CHUNK_CACHE_SLOTS = 101
+
 
 def _fill(dtype: Any, dimension_coordinate: bool = False):
     """The netCDF4 fill argument: NaN for floats (not on a dimension coordinate), none
@@ -74,6 +80,8 @@ class CubeFile:
                     chunksizes=chunk + ((lay.max_contacts,) if v.per_contact else ()),
                     **COMPRESSION)
             var.setncatts({**v.attrs, "coordinates": aux})
+            var.set_var_chunk_cache(size=CHUNK_CACHE_BYTES, nelems=CHUNK_CACHE_SLOTS,
+                                    preemption=1.0)
         for name, (values, a) in lay.sampled_variables().items():
             var = nc.createVariable(name, np.float64, ("sample",), fill_value=np.nan,
                                     **COMPRESSION)
