@@ -94,13 +94,23 @@ def interval(k, n, method: str = "clopper-pearson", level: float = LEVEL):
     raise InputError(f"--interval {method!r}: one of {', '.join(INTERVALS)}")
 
 
-def proportion(event: np.ndarray, counted: np.ndarray, method: str) -> dict:
+def upper_bound(k, n, level: float = LEVEL):
+    """One-sided upper confidence bound of a binomial proportion at ``level``: the
+    Clopper-Pearson one, the 1 - (1 - level) quantile of Beta(k + 1, n - k) (1 where k = n;
+    NaN where n = 0), i.e. the upper end of the two-sided interval at level 2 level - 1.
+    It holds the true p with probability >= ``level`` for every p; with k = 0 it is
+    1 - (1 - level)^(1/n)."""
+    return clopper_pearson(k, n, 2.0 * level - 1.0)[1]
+
+
+def proportion(event: np.ndarray, counted: np.ndarray, method: str,
+               level: float = LEVEL) -> dict:
     """P, its interval and the counts of ``event`` among ``counted`` over axis 0."""
     n = counted.sum(axis=0)
     k = (event & counted).sum(axis=0)
     with np.errstate(invalid="ignore", divide="ignore"):
         p = np.where(n > 0, k / np.maximum(n, 1), np.nan)
-    lo, hi = interval(k, n, method)
+    lo, hi = interval(k, n, method, level)
     return {"k": k, "n": n, "P": p, "lo": lo, "hi": hi}
 
 
@@ -213,14 +223,8 @@ def analyse(cube: EnsembleCube, method: str = "clopper-pearson", target: float =
             boot: int = BOOTSTRAP) -> dict:
     """Everything the script prints, as data (arrays shaped (v_in, D_b, D_t))."""
     counted = cube.counted
-    rupt = proportion(cube.ruptured, counted, method)
-    a1 = proportion(cube.group.mask("A") & (cube.zone == 1), counted, method)
-    cells = {"n": rupt["n"], "k_rupture": rupt["k"], "P_rupture": rupt["P"],
-             "P_rupture_lo": rupt["lo"], "P_rupture_hi": rupt["hi"],
-             "k_A_zone1": a1["k"], "P_A_zone1": a1["P"], "P_A_zone1_lo": a1["lo"],
-             "P_A_zone1_hi": a1["hi"], "R_D": cube.R_D}
-    cells.update(_dp_norm_stats(cube))
-    mixed = (rupt["k"] > 0) & (rupt["k"] < rupt["n"])
+    cells = cell_estimates(cube, method)
+    mixed = (cells["k_rupture"] > 0) & (cells["k_rupture"] < cells["n"])
     groups = factor_groups(cube)
     per_cell = [cell_spearman(g["values"], cube.ruptured, counted) for g in groups]
     rho = np.stack([c["rho"] for c in per_cell], axis=-1)
@@ -247,6 +251,22 @@ def analyse(cube: EnsembleCube, method: str = "clopper-pearson", target: float =
             "not_counted": cube.status.counts(~counted),
             "sampled_options": {g["factor"]: g["options"] for g in groups},
             "per_velocity": per_v, "drivers": drv, "cells": cells}
+
+
+def cell_estimates(cube: EnsembleCube, method: str = "clopper-pearson",
+                   level: float = LEVEL) -> dict:
+    """Per cell (arrays shaped (v_in, D_b, D_t)): the counted samples n, P_rupture and
+    P_A_zone1 with their counts and two-sided intervals at ``level``, R_D, and the dp_norm
+    statistics."""
+    counted = cube.counted
+    rupt = proportion(cube.ruptured, counted, method, level)
+    a1 = proportion(cube.group.mask("A") & (cube.zone == 1), counted, method, level)
+    cells = {"n": rupt["n"], "k_rupture": rupt["k"], "P_rupture": rupt["P"],
+             "P_rupture_lo": rupt["lo"], "P_rupture_hi": rupt["hi"],
+             "k_A_zone1": a1["k"], "P_A_zone1": a1["P"], "P_A_zone1_lo": a1["lo"],
+             "P_A_zone1_hi": a1["hi"], "R_D": cube.R_D}
+    cells.update(_dp_norm_stats(cube))
+    return cells
 
 
 def _dp_norm_stats(cube: EnsembleCube) -> dict:
