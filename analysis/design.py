@@ -50,8 +50,10 @@ from typing import Optional, Sequence
 
 import numpy as np
 
-from . import cli
+from . import cli, design_reliability
 from .cube import Cube, InputError, open_cube
+from .ensemble_cube import is_ensemble, open_ensemble_cube
+from .reliability import LEVEL
 from .tables import DASH, num, table
 
 SNAP = 1e-9      # relative tolerance for a requested value to count as a grid value
@@ -375,22 +377,64 @@ def chart(cube: Cube, d_b: float, v_in: Sequence[float]) -> dict:
 
 
 def build_parser():
-    p = cli.parser("design", __doc__.split("\n\n")[0] + "\n\n" + __doc__.split("\n\n", 2)[2])
+    ens = design_reliability.__doc__.split("\n\n")
+    p = cli.parser("design", __doc__.split("\n\n")[0] + "\n\n" + __doc__.split("\n\n", 2)[2]
+                   + "\n\nOn an ENSEMBLE cube (dimension 'sample'), with --max-P-rupture:"
+                   + "\n\n" + "\n\n".join(ens[1:]))
     blk = p.add_mutually_exclusive_group(required=True)
     blk.add_argument("--D_b", type=cli.positive, metavar="M", help="block diameter [m]")
     blk.add_argument("--V_b", type=cli.positive, metavar="M3",
                      help="block volume [m3] (D_b = (6 V_b / pi)^(1/3))")
     p.add_argument("--v_in", type=cli.positive, nargs="+", required=True, metavar="M_PER_S",
                    help="impact velocity or velocities [m/s]")
+    p.add_argument("--max-P-rupture", dest="max_P_rupture", type=cli.positive, metavar="P",
+                   help="ensemble cube only: the thinnest stem whose one-sided upper "
+                        "confidence bound of P_rupture is below P [-], e.g. 0.05 (needs "
+                        "n > ln(1 - level)/ln(1 - P) samples per cell: 59 for 0.05 at "
+                        "95 %%); required for an ensemble cube")
+    p.add_argument("--level", type=cli.positive, metavar="L", default=None,
+                   help=f"with --max-P-rupture: confidence level of the one-sided bound "
+                        f"and of P_A_zone1's interval [-] (default {LEVEL:g})")
     return p
 
 
 def work(args) -> cli.Report:
+    ensemble = is_ensemble(args.cube)
+    if args.max_P_rupture is not None or ensemble:
+        return ensemble_work(args, ensemble)
+    if args.level is not None:
+        raise InputError("--level goes with --max-P-rupture (an ensemble cube)")
     cube = open_cube(args.cube, x_impact=args.x_impact, require=("dp_norm",))
     d_b = args.D_b if args.D_b is not None else (6.0 * args.V_b / math.pi) ** (1.0 / 3.0)
     res = chart(cube, d_b, args.v_in)
     return cli.cube_report(cube, res, render(res, cube),
                            lambda path: draw(res, cube, path))
+
+
+def ensemble_work(args, ensemble: bool) -> cli.Report:
+    """The ensemble design (analysis.design_reliability), after the checks of the
+    combination of cube and options."""
+    if not ensemble:
+        raise InputError(f"{args.cube}: --max-P-rupture needs an ensemble cube (dimension "
+                         f"'sample', from 'sweep run --ensemble ...'); for this plain cube "
+                         f"leave it out (deterministic design)")
+    if args.max_P_rupture is None:
+        raise InputError(f"{args.cube}: an ensemble cube: give --max-P-rupture P (e.g. "
+                         f"0.05) for the thinnest stem whose one-sided {100 * LEVEL:g} % "
+                         f"upper bound of P_rupture is below P")
+    if args.x_impact is not None:
+        raise InputError("--x_impact: the design on an ensemble cube has no x_impact cut")
+    cube = open_ensemble_cube(args.cube, require=("dp_norm",))
+    if args.D_b is not None:
+        d_b, asked = args.D_b, f"--D_b {args.D_b:g} m"
+    else:
+        d_b = (6.0 * args.V_b / math.pi) ** (1.0 / 3.0)
+        asked = f"--V_b {args.V_b:g} m3 (D_b {d_b:.6g} m)"
+    res = design_reliability.design(cube, d_b, args.v_in, args.max_P_rupture,
+                                    LEVEL if args.level is None else args.level,
+                                    d_b_request=asked)
+    return cli.cube_report(cube, res, design_reliability.render(res, cube),
+                           lambda path: design_reliability.draw(res, path))
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:

@@ -163,6 +163,16 @@ def _read(path: str | Path, needed: tuple[str, ...]) -> xr.Dataset:
         return ds[keep].load()
 
 
+def is_ensemble(path: str | Path) -> bool:
+    """True when ``path`` is a netCDF file with a ``sample`` dimension (its header only
+    is read); False for anything else, which the caller's reader then judges."""
+    try:
+        with xr.open_dataset(path, decode_times=False, decode_timedelta=False) as ds:
+            return SAMPLE in ds.dims
+    except Exception:  # not a readable file: not an ensemble; the reader says why
+        return False
+
+
 def open_ensemble_cube(path: str | Path, require: tuple[str, ...] = ()) -> EnsembleCube:
     """The ensemble cube at ``path``, checked; ``require``: result variables the caller
     needs besides the flags."""
