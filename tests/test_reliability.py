@@ -42,9 +42,13 @@ def flag(codes, meanings):
             "flag_meanings": " ".join(meanings), "units": "1"}
 
 
-def make_cube(path, *, rupture, a_zone1, dp, failed=None, spec=None):
-    """An ensemble cube: ``rupture``, ``a_zone1`` boolean (S, v, b, t), dp_norm values;
-    cells with D_b/D_t > 4 excluded; ``failed`` marks samples that failed."""
+def make_cube(path, *, rupture, a_zone1, dp, failed=None, spec=None,
+              grid=(V_IN, D_B, D_T)):
+    """An ensemble cube on ``grid`` (v_in, D_b, D_t): ``rupture``, ``a_zone1`` boolean
+    (S, v, b, t), dp_norm values; cells with D_b/D_t > 4 excluded; ``failed`` marks
+    samples that failed."""
+    V_IN, D_B, D_T = (np.asarray(a, dtype=float) for a in grid)
+    S = rupture.shape[0]
     spec = spec or EnsembleSpec(samples=S, seed=1)
     code = {name: k for k, name in enumerate(STATUSES)}
     rd = D_B[:, None] / D_T[None, :]
