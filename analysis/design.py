@@ -51,7 +51,7 @@ from typing import Optional, Sequence
 import numpy as np
 
 from . import cli, design_reliability
-from .cube import Cube, InputError, open_cube
+from .cube import CUBE_KIND, Cube, InputError, _check_kind, _open_dataset, open_cube
 from .ensemble_cube import is_ensemble, open_ensemble_cube
 from .reliability import LEVEL
 from .tables import DASH, num, table
@@ -415,6 +415,8 @@ def ensemble_work(args, ensemble: bool) -> cli.Report:
     """The ensemble design (analysis.design_reliability), after the checks of the
     combination of cube and options."""
     if not ensemble:
+        # a file that is no cube at all: the common reader's reason first
+        _check_kind(_open_dataset(args.cube), args.cube, CUBE_KIND)
         raise InputError(f"{args.cube}: --max-P-rupture needs an ensemble cube (dimension "
                          f"'sample', from 'sweep run --ensemble ...'); for this plain cube "
                          f"leave it out (deterministic design)")

@@ -204,6 +204,8 @@ def test_off_grid_and_wrong_cubes_are_refused_in_one_line(ens):
                "--level", "1"], "a confidence level"),
              ([plain, "--D_b", "0.915", "--v_in", "5", "--max-P-rupture", "0.05"],
               "needs an ensemble cube"),
+             ([ens["path"].parent / "missing.nc", "--D_b", "1.2", "--v_in", "10",
+               "--max-P-rupture", "0.05"], "no such file"),
              ([plain, "--D_b", "0.915", "--v_in", "5", "--level", "0.9"],
               "--level goes with --max-P-rupture")]
     for argv, fragment in cases:
