@@ -45,7 +45,7 @@ from typing import Optional, Sequence
 import numpy as np
 
 from .cube import InputError
-from .ensemble_cube import EnsembleCube
+from .ensemble_cube import COUNTED, EnsembleCube
 from .reliability import LEVEL, cell_estimates, upper_bound
 from .tables import DASH, num, table
 
@@ -60,7 +60,8 @@ UNITS = {"D_b": "m", "V_b": "m3", "m_b": "kg", "rho_b": "kg m-3", "v_in": "m/s",
          "P_A_zone1": "1", "P_A_zone1_lo": "1", "P_A_zone1_hi": "1", "max_P_rupture": "1",
          "level": "1", "dp_norm_mean": "1", "dp_norm_q05": "1", "dp_norm_q50": "1",
          "dp_norm_q95": "1", "dp_norm_mean_intact": "1", "min_samples": "1 (samples)",
-         "samples": "1 (samples)", "isolated_passing_D_t": "m"}
+         "samples": "1 (samples)", "not_counted": "1 (samples)",
+         "isolated_passing_D_t": "m"}
 
 
 def min_samples(target: float, level: float = LEVEL) -> int:
@@ -99,7 +100,7 @@ def check_samples(cube: EnsembleCube, target: float, level: float) -> int:
             f"with 0 ruptures of n the one-sided {100 * level:g} % upper bound is "
             f"1 - {1 - level:g}^(1/n), below {target:g} only from n = {need} samples on "
             f"(n > ln({1 - level:g})/ln(1 - {target:g})); run an ensemble with --samples "
-            f"{need} or more, or give --max-P-rupture above {reach:.4f}")
+            f"{need} or more, or give --max-P-rupture above {math.ceil(reach * 1e4) / 1e4:.4f}")
     return need
 
 
@@ -107,8 +108,8 @@ def line_answer(cube: EnsembleCube, cells: dict, i: int, j: int, target: float,
                 level: float, need: int) -> dict:
     """The answer on the line (D_b[i], v_in[j]): its stems, thickest first, and the
     thinnest one of the passing run from the thickest."""
-    order = [int(k) for k in np.argsort(-cube.D_t)
-             if not cube.status.mask("excluded")[:, j, i, k].all()]
+    excluded = cube.status.mask("excluded")[:, j, i]
+    order = [int(k) for k in np.argsort(-cube.D_t) if not excluded[:, k].all()]
     stems = []
     for k in order:
         n, kr = int(cells["n"][j, i, k]), int(cells["k_rupture"][j, i, k])
@@ -124,7 +125,8 @@ def line_answer(cube: EnsembleCube, cells: dict, i: int, j: int, target: float,
         else:
             why = f"bound {bound:.4f} >= {target:g}"
         row = {"D_t": float(cube.D_t[k]), "R_D": float(cells["R_D"][j, i, k]),
-               "P_rupture_upper": bound, "passes": passes, "fails_because": why}
+               "P_rupture_upper": bound, "passes": passes, "fails_because": why,
+               "not_counted": cube.S - n}
         row.update({key: _plain(cells[key][j, i, k]) for key in STEM_KEYS})
         stems.append(row)
     run = 0
@@ -152,6 +154,15 @@ def line_answer(cube: EnsembleCube, cells: dict, i: int, j: int, target: float,
         nxt = stems[run]
         notes.append(f"next thinner stem D_t = {nxt['D_t']:.3g} m fails "
                      f"({nxt['fails_because']})")
+    if run and stems[run - 1]["not_counted"]:
+        s = stems[run - 1]
+        notes.append(f"{s['not_counted']} of the {cube.S} samples of D_t = {s['D_t']:.3g} m "
+                     f"are not counted (" + ", ".join(
+                         f"{c} {st}" for st, c in
+                         cube.status.counts(np.s_[:, j, i, order[run - 1]]).items()
+                         if st not in COUNTED)
+                     + "): the bound is over the counted ones; if those would break more "
+                       "often, it is too low")
     if out["isolated_passing_D_t"]:
         notes.append("also passing but beyond a failing stem (not used): D_t = "
                      + ", ".join(f"{d:.3g}" for d in out["isolated_passing_D_t"]) + " m")

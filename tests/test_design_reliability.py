@@ -34,6 +34,7 @@ K[1, 1] = [0, 64, 64, 30, 9, 5, 3]   # 20 m/s, 1.2 m: even the thickest stem fai
 K[0, 0] = 0                          # 10 m/s, 0.8 m: passes down to the thinnest stem
 K[1, 0] = [50, 20, 5, 2, 0, 0, 0]    # 20 m/s, 0.8 m: 0.6 passes on counts but lost samples
 FAILED_CELL = (1, 0, 4)              # (20 m/s, 0.8 m, 0.6 m): 6 samples failed -> n = 58
+FAILED_PASSING = (1, 0, 5)           # (20 m/s, 0.8 m, 0.7 m): 3 failed, n = 61 still passes
 A_EVERY = 3                          # intact sample s is group A zone 1 when s % 3 == 0
 
 
@@ -51,6 +52,7 @@ def ens(tmp_path_factory):
     rupture, a_zone1, dp = outcomes(K, S)
     failed = np.zeros(rupture.shape, dtype=bool)
     failed[(slice(S - 6, S),) + FAILED_CELL] = True
+    failed[(slice(S - 3, S),) + FAILED_PASSING] = True
     path = make_cube(tmp_path_factory.mktemp("dr") / "ens.nc", rupture=rupture,
                      a_zone1=a_zone1, dp=dp, failed=failed, grid=(V_IN, D_B, D_T))
     return {"path": path, "rupture": rupture, "a": a_zone1, "dp": dp, "failed": failed}
@@ -158,6 +160,11 @@ def test_a_cell_that_lost_samples_fails(ens):
     nxt = r["next_thinner"]
     assert nxt["D_t"] == pytest.approx(0.6) and nxt["k_rupture"] == 0 and nxt["n"] == S - 6
     assert "only 58 counted samples (< 59)" in nxt["fails_because"]
+    # the chosen stem lost 3 samples: its bound is over the 61 left, and the answer says so
+    assert r["stem"]["n"] == S - 3 and r["stem"]["not_counted"] == 3
+    assert r["stem"]["P_rupture_upper"] == pytest.approx(1 - 0.05 ** (1 / 61), rel=1e-12)
+    assert any("3 of the 64 samples of D_t = 0.7 m are not counted (3 failed)" in n
+               for n in r["notes"])
 
 
 def test_several_speeds_and_the_block_volume(ens):
@@ -186,7 +193,7 @@ def test_too_few_samples_for_the_target_is_explained(tmp_path):
             assert "58 samples per cell cannot show P_rupture < 0.05" in err
             assert "n = 59" in err and "Traceback" not in err
             # the smallest target 58 samples can show: their k = 0 bound
-            assert f"{1 - 0.05 ** (1 / 58):.4f}" in err
+            assert f"above {math.ceil(1e4 * (1 - 0.05 ** (1 / 58))) / 1e4:.4f}" in err
 
 
 def test_off_grid_and_wrong_cubes_are_refused_in_one_line(ens):
