@@ -289,14 +289,18 @@ def draw(res: dict, path) -> list[str]:
             f" target P_rupture < {res['max_P_rupture']:g}", va="bottom", fontsize=7)
     ax.set_yscale("log")
     plain = FuncFormatter(lambda y, _: f"{y:g}")
+    lower = min(floor, res["max_P_rupture"]) / 2
+    ax.set_ylim(lower, 1.2)
     ax.yaxis.set_major_formatter(plain)
-    ax.yaxis.set_minor_formatter(plain)
-    ax.set_ylim(min(floor, res["max_P_rupture"]) / 2, 1.2)
+    # of the minor ticks only 2 and 5 x 10^n are labelled (all nine would overlap)
+    ax.yaxis.set_minor_formatter(FuncFormatter(
+        lambda y, _: f"{y:g}" if round(y / 10 ** math.floor(math.log10(y))) in (2, 5)
+        else ""))
     ax.set_xlabel("stem diameter D_t [m]")
     ax.set_ylabel("P_rupture [-]")
     b = res["block"]
     ax.set_title(f"Block D_b = {b['D_b']:.3f} m (V_b = {b['V_b']:.2f} m3), "
                  f"{res['samples']} samples: circled, the thinnest stem of the passing run",
                  fontsize=9)
-    ax.legend(loc="lower left", fontsize=7)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7)
     return [save(fig, path)]
