@@ -28,7 +28,8 @@ Method.  A line is one grid D_b and one grid v_in over the swept stems.  Startin
 thickest swept stem and going to thinner ones, the run of stems with bound < P ends at
 the first stem that fails (bound >= P, or no counted sample); the last stem of the run is
 the answer; a passing stem isolated beyond the first failing one is reported, not used
-(design.py's convention).  When the run reaches the thinnest simulated stem of the line
+(design.py's convention).  The confidence is per stem (each cell's own bound), not joint
+over the stems scanned.  When the run reaches the thinnest simulated stem of the line
 (the grid's smallest D_t, or D_b/D_t = max_R_D), thinner stems were not simulated and the
 true limit may be lower: the answer says so.  When even the thickest swept stem fails,
 the answer is "none within the sweep" (thicker stems were not simulated).  Only grid
@@ -40,7 +41,7 @@ block (D_b = (6/pi)^(1/3) = 1.2407 m).
 from __future__ import annotations
 
 import math
-from typing import Optional, Sequence
+from typing import Sequence
 
 import numpy as np
 
@@ -100,7 +101,8 @@ def check_samples(cube: EnsembleCube, target: float, level: float) -> int:
             f"with 0 ruptures of n the one-sided {100 * level:g} % upper bound is "
             f"1 - {1 - level:g}^(1/n), below {target:g} only from n = {need} samples on "
             f"(n > ln({1 - level:g})/ln(1 - {target:g})); run an ensemble with --samples "
-            f"{need} or more, or give --max-P-rupture above {math.ceil(reach * 1e4) / 1e4:.4f}")
+            f"{need} or more, or give --max-P-rupture above "
+            f"{math.ceil(reach * 1e4) / 1e4:.4f}")
     return need
 
 
