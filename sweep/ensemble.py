@@ -251,12 +251,18 @@ class EnsembleSpec:
             lo, hi = 1 << (s.bit_length() - 1), 1 << s.bit_length()
             out.append(f"ensemble: samples={s} is not a power of 2; the first {s} Sobol "
                        f"points lose the sequence's balance (use {lo} or {hi})")
-        # Clopper-Pearson upper 95 % bound when no sample breaks: 1 - 0.025^(1/S)
-        hi = 1.0 - 0.025 ** (1.0 / s)
-        if hi >= TARGET_P:
-            need = math.ceil(math.log(0.025) / math.log(1.0 - TARGET_P))
+        # Clopper-Pearson bounds when no sample breaks: the two-sided 95 % interval of
+        # analysis.reliability ends at 1 - 0.025^(1/S); the one-sided 95 % bound that
+        # analysis.design --max-P-rupture uses is 1 - 0.05^(1/S)
+        two = 1.0 - 0.025 ** (1.0 / s)
+        one = 1.0 - 0.05 ** (1.0 / s)
+        if two >= TARGET_P:
+            need_two = math.ceil(math.log(0.025) / math.log(1.0 - TARGET_P))
+            need_one = math.floor(math.log(0.05) / math.log(1.0 - TARGET_P)) + 1
             out.append(f"ensemble: with {s} samples a probability observed as 0 still has "
-                       f"an upper 95 % bound of {hi:.3f} (below {TARGET_P} needs >= {need})")
+                       f"a two-sided 95 % interval up to {two:.3f} (below {TARGET_P} needs >= "
+                       f"{need_two}) and a one-sided 95 % bound of {one:.4f} (the design's; "
+                       f"below {TARGET_P} needs >= {need_one})")
         return out
 
     def attributes(self) -> dict[str, Any]:
