@@ -1,4 +1,4 @@
-"""Fixed-size per-case records: what ranks send, checkpoint and gather.
+"""Fixed-size per-case records: what ranks checkpoint and the cube is assembled from.
 
 A record is one row of a numpy structured array, built from the kernel's list of outputs
 (``kernel.result.SCALARS``), so it is exactly as large as the case's results.  Integer
@@ -78,9 +78,3 @@ def _without_outputs(cases, status: str, message: str, dtype: np.dtype) -> np.nd
 def failed(flat: int, message: str, dtype: np.dtype) -> np.ndarray:
     """Record of a case whose simulation raised: status 'failed', outputs NaN."""
     return _without_outputs([flat], "failed", message, dtype)
-
-
-def pending(cases: np.ndarray, message: str, dtype: np.dtype) -> np.ndarray:
-    """Records of kept cases not computed here (another part of an array job, or a part
-    missing from a merge): status 'pending', outputs NaN."""
-    return _without_outputs(cases, "pending", message, dtype)

@@ -14,6 +14,7 @@ import xarray as xr
 
 from kernel.result import INTEGERS, SCALARS
 from sweep.ensemble import EnsembleSpec, sample_table
+from sweep.records import STATUS_CODE
 from sweep_helpers import (announced, cli, env, launch, physics_differences, wait_for)
 
 pytestmark = [pytest.mark.mpi, pytest.mark.slow]
@@ -224,6 +225,9 @@ def test_ensemble_parts_of_a_job_array_merge_into_the_single_run_cube(cubes, tmp
         p = cli(["run", "--grid", str(grid), "--part", f"{k}/2", "--out", str(part), *OFF])
         assert p.returncode == 0, p.stderr
         parts.append(str(part))
+        with xr.open_dataset(part) as ds:      # a part holds whole samples: 2k, 2k + 1
+            pending = (ds["status"] == STATUS_CODE["pending"]).any(dim=("v_in", "D_b", "D_t")).values
+            assert pending.tolist() == [k == 1, k == 1, k == 0, k == 0]
     out = tmp_path / "merged.nc"
     p = cli(["merge", *parts, "--out", str(out)])
     assert p.returncode == 0, p.stderr
