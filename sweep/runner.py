@@ -578,8 +578,8 @@ def summary(plan: Plan, tally, stats, n_before: int, wall: float, span: float,
              "  group:  " + ", ".join(f"{k} {gr[k]}" for k in records.GROUPS if gr[k]),
              "  zone:   " + ", ".join(f"{k} {zo[k]}" for k in records.ZONES if zo[k]),
              f"  wall {wall:.2f} s (compile/load {max(s[2] for s in stats):.2f} s, cases "
-             f"{span:.2f} s, cube {write_s:.2f} s), "
-             f"{computed / span if span > 0 else 0:.1f} cases/s on {size} rank(s)",
+             f"{span:.2f} s), {computed / span if span > 0 else 0:.1f} cases/s on {size} "
+             f"rank(s); cube assembled and written in {write_s:.2f} s",
              f"  load balance: busy {min(busy):.2f}..{max(busy):.2f} s per rank, "
              f"parallel efficiency {100 * eff:.1f} %",
              f"  cases per rank: {', '.join(str(s[0]) for s in stats)}"]
