@@ -12,8 +12,10 @@ still compiles on rank 0 first so that the other ranks load instead of compiling
 """
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import os
+import sys
 from pathlib import Path
 
 import numba
@@ -69,3 +71,35 @@ def kernel_njit(fn):
         return njit(cache=True, nogil=True, error_model="numpy")(fn)
     finally:
         _numba_config.CACHE_DIR = saved
+
+
+class _NoScipyLinalg:
+    """An import hook that refuses ``scipy.linalg`` (see ``without_blas_probe``)."""
+
+    def find_spec(self, name, path=None, target=None):
+        if name == "scipy.linalg" or name.startswith("scipy.linalg."):
+            raise ImportError(f"{name}: not imported while the kernel loads")
+        return None
+
+
+@contextlib.contextmanager
+def without_blas_probe():
+    """Load or compile the kernel without numba's BLAS probe.
+
+    On its first compile or cache load in a process numba imports ``numba.np.arraymath``,
+    which probes for BLAS by importing ``scipy.linalg`` whenever scipy is installed (it is:
+    the ensembles sample with scipy.stats): 0.21 s of the 0.25-0.30 s a rank took to load
+    the cached loop, against 0.14 s in round 1 without scipy.  The kernel calls no BLAS
+    (np.dot, np.linalg), so the probe is made to fail for the load only: numba then leaves
+    out its BLAS-backed functions, which the kernel does not use (if it ever did, compiling
+    it would fail loudly).  A process that imported scipy.linalg before is left alone, and
+    scipy.linalg imports normally afterwards (a failed import is not cached)."""
+    if "scipy.linalg" in sys.modules:
+        yield
+        return
+    hook = _NoScipyLinalg()
+    sys.meta_path.insert(0, hook)
+    try:
+        yield
+    finally:
+        sys.meta_path.remove(hook)

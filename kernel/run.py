@@ -9,6 +9,7 @@ from . import layout as Y
 from .case import Case
 from .groups import GroupRule
 from .integrate import integrate
+from .jit import without_blas_probe
 from .params import ModelParams
 from .refine import controlled
 from .result import CaseResult, build_result
@@ -81,6 +82,7 @@ def warm_up() -> float:
     global _compiled
     t0 = time.perf_counter()
     scene = build_scene(Case(0.6, 0.6, 5.0), ModelParams(N=5, t_max=1e-3, dp_tolerance=0.0))
-    integrate(scene.stem.conn, scene.stem.node, scene.sc, *_buffers(scene, 1))
+    with without_blas_probe():
+        integrate(scene.stem.conn, scene.stem.node, scene.sc, *_buffers(scene, 1))
     _compiled = True
     return time.perf_counter() - t0
