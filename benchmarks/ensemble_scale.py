@@ -53,6 +53,25 @@ def sweep(ranks: int, samples: int, out: Path, extra: list[str] = ()) -> dict:
             "summary": p.stdout}
 
 
+def reads(path: Path, repeats: int = 5) -> list[list[str]]:
+    """Median seconds to open the cube and read every variable of one sample, of one cell
+    over all samples, and dp_norm of one cell over all samples (xarray, as a user would)."""
+    import xarray as xr
+
+    def one(select) -> float:
+        t = time.perf_counter()
+        with xr.open_dataset(path) as ds:
+            select(ds).load()
+        return time.perf_counter() - t
+
+    picks = [("every variable of one sample", lambda ds: ds.isel(sample=ds.sizes["sample"] // 2)),
+             ("every variable of one cell, all samples",
+              lambda ds: ds.isel(v_in=4, D_b=7, D_t=5)),
+             ("dp_norm of one cell, all samples",
+              lambda ds: ds["dp_norm"].isel(v_in=4, D_b=7, D_t=5))]
+    return [[name, f"{C.med(one(fn) for _ in range(repeats)):.3f}"] for name, fn in picks]
+
+
 def merge(samples: int, tmp: Path) -> dict:
     parts = []
     for k in range(2):
@@ -94,6 +113,8 @@ def main(argv=None) -> int:
     out = [C.md_table(["ranks", "cases", "wall s", "case phase s", "cases/s",
                        "peak RSS per rank MB (rank 0, 1, ...)", "cube MB", "cube write s"],
                       rows), ""]
+    out += [C.md_table(["read (open + load, median of 5)", "s"],
+                       reads(tmp / f"ens{args.samples}_r{args.ranks[0]}.nc")), ""]
     if args.merge_samples:
         m = merge(args.merge_samples, tmp)
         out += [f"Job array of the default grid x {args.merge_samples} samples in 2 parts "
