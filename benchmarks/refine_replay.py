@@ -150,8 +150,7 @@ def terms(fine, half, quarter) -> dict:
     ratio = 2.0 ** R.ORDER - 1.0
     t = {"e_pair": R.SAFETY * abs(fine.dp_norm - half.dp_norm) / ratio, "e_prev": 0.0,
          "outcome": outcome_diff(fine, half)}
-    if quarter is not None and math.isfinite(quarter.dp_norm) \
-            and R.outcome(quarter) == R.outcome(half):
+    if quarter is not None and math.isfinite(quarter.dp_norm):
         t["e_prev"] = R.SAFETY * abs(half.dp_norm - quarter.dp_norm) / ratio / 2.0 ** R.ORDER
     return t
 
@@ -292,26 +291,28 @@ class Rule:
     consts: tuple = ()
     quarter_min: int = 0
     intact_multi: bool = False
-    quarter_any_outcome: bool = False   # e_prev also where the quarter's outcome differs
+    quarter_same_outcome: bool = False  # no e_prev where the quarter's outcome differs
 
 
 RULES = (
     Rule("default (as committed)"),
+    Rule("before: dp_tolerance 2e-3, no e_prev where the quarter's outcome differs",
+         params=(("dp_tolerance", 2e-3),), quarter_same_outcome=True),
+    Rule("no e_prev where the quarter's outcome differs", quarter_same_outcome=True),
+    Rule("dp_tolerance 2e-3", params=(("dp_tolerance", 2e-3),)),
+    Rule("dp_tolerance 4e-3", params=(("dp_tolerance", 4e-3),)),
+    Rule("dp_tolerance 4e-3, before's e_prev", params=(("dp_tolerance", 4e-3),),
+         quarter_same_outcome=True),
+    Rule("dp_tolerance 6e-3", params=(("dp_tolerance", 6e-3),)),
     Rule("no e_prev from a quarter below 81 nodes", quarter_min=81),
     Rule("no e_prev at all", quarter_min=10 ** 9),
     Rule("SAFETY 1.5", consts=(("SAFETY", 1.5),)),
     Rule("SAFETY 1.0", consts=(("SAFETY", 1.0),)),
+    Rule("dp_tolerance 4e-3, SAFETY 1.5", params=(("dp_tolerance", 4e-3),),
+         consts=(("SAFETY", 1.5),)),
     Rule("N_multi 81 (multi-contact cases not held)", params=(("N_multi", 81),)),
     Rule("intact multi-contact cases not held to N_multi", intact_multi=True),
     Rule("N_max 321", params=(("N_max", 321),)),
-    Rule("e_prev also where the quarter's outcome differs", quarter_any_outcome=True),
-    Rule("the same, dp_tolerance 3e-3", params=(("dp_tolerance", 3e-3),),
-         quarter_any_outcome=True),
-    Rule("dp_tolerance 3e-3", params=(("dp_tolerance", 3e-3),)),
-    Rule("dp_tolerance 4e-3", params=(("dp_tolerance", 4e-3),)),
-    Rule("dp_tolerance 4e-3, SAFETY 1.5", params=(("dp_tolerance", 4e-3),),
-         consts=(("SAFETY", 1.5),)),
-    Rule("dp_tolerance 6e-3", params=(("dp_tolerance", 6e-3),)),
 )
 
 
@@ -331,14 +332,9 @@ class applied:
         if rule.quarter_min:
             R.estimate = lambda f, h, q: est0(f, h, q if q is None or q.N >= rule.quarter_min
                                               else None)
-        if rule.quarter_any_outcome:
-            def est_q(f, h, q, est0=est0):
-                e = est0(f, h, q)
-                if q is None or not math.isfinite(q.dp_norm) or R.outcome(q) == R.outcome(h):
-                    return e
-                ratio = 2.0 ** R.ORDER - 1.0
-                return max(e, R.SAFETY * abs(h.dp_norm - q.dp_norm) / ratio / 2.0 ** R.ORDER)
-            R.estimate = est_q
+        if rule.quarter_same_outcome:
+            R.estimate = lambda f, h, q: est0(f, h, q if q is None or R.outcome(q) ==
+                                              R.outcome(h) else None)
         if rule.intact_multi:
             R.accepted = lambda f, est, p: acc0(
                 f, est, p.replace(N_multi=min(p.N_multi, f.N)) if f.status == "ok" else p)

@@ -13,7 +13,13 @@ and, because dp_norm does not converge monotonically in every regime (the timing
 later contact, the connection where the yield starts move with the mesh, so two levels
 can agree by accident), also from the coarser pair (N/2, N/4) carried down by the order:
 
-    e_prev = |d(N/2) - d(N/4)| / (2^p - 1) / 2^p.
+    e_prev = |d(N/2) - d(N/4)| / (2^p - 1) / 2^p,
+
+counted also when the quarter's outcome differs from the half's: the half is then not
+known to be in the asymptotic range either (on the default grid a first-contact rupture,
+D_b 0.958 m, D_t 0.55 m, 20 m/s, whose N = 21 run breaks between contacts, has N = 41 and
+81 agreeing to 1.1e-3 by accident: its error at 81 is 3.3e-3, the pair alone estimated
+7.2e-4; benchmarks/refine_replay.py).
 
 The estimate is SAFETY x max(e_pair, e_prev), at least FLOOR, and at least MULTI_FLOOR for
 a case with two or more contacts (see the constants for the measurements behind them). A
@@ -85,8 +91,7 @@ def estimate(fine: CaseResult, half: CaseResult, quarter: CaseResult | None) -> 
     ratio = 2.0 ** ORDER - 1.0
     diff = abs(d_f - d_h)
     est = diff / ratio
-    if quarter is not None and math.isfinite(quarter.dp_norm) \
-            and outcome(quarter) == outcome(half):
+    if quarter is not None and math.isfinite(quarter.dp_norm):
         est = max(est, abs(d_h - quarter.dp_norm) / ratio / 2.0 ** ORDER)
     est = max(SAFETY * est, MULTI_FLOOR if fine.n_contacts >= 2 else FLOOR)
     if outcome(fine) != outcome(half):

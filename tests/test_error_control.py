@@ -117,6 +117,19 @@ def test_an_outcome_change_between_levels_counts_the_full_difference():
     assert refine.estimate(fine, half, None) >= abs(fine.dp_norm - half.dp_norm)
 
 
+def test_a_quarter_with_another_outcome_still_counts():
+    """N = 21 breaks between contacts, 41 and 81 in the first and agree by accident (1.1e-3):
+    the pair alone would estimate 7.2e-4 for an error of 3.3e-3 at N = 81."""
+    case = Case(0.9577520049188499, 0.55, 20.0)
+    q, h, f, fine = (simulate_once(case, ModelParams(N=N, dp_tolerance=0.0))
+                     for N in (21, 41, 81, 321))
+    assert refine.outcome(q) != refine.outcome(h) == refine.outcome(f) == refine.outcome(fine)
+    # the run at 321 is within 1e-4 of the one at 641 (benchmarks/refine_replay.py), far
+    # closer than the 3.3e-3 the estimate at 81 must cover
+    assert refine.estimate(f, h, q) >= abs(f.dp_norm - fine.dp_norm)
+    assert refine.estimate(f, h, None) < abs(f.dp_norm - fine.dp_norm)   # the pair alone
+
+
 @pytest.mark.mpi
 def test_the_cube_and_the_record_carry_error_n_and_flag(tmp_path):
     import json
