@@ -9,7 +9,11 @@ then replayed over the store with the real code, so the decisions are exactly th
 sweep, and a changed rule in kernel/refine.py is judged without rerunning what is already
 known (runs it needs and the store lacks are made and added).
 
-Reports, for the default 1386-case grid (default options):
+The store is tied to the kernel's sources (their digest): after a kernel change it is
+refused and must be removed (the runs are then made again, ~3-5 min on 2 cores).
+
+Reports, for the default 1386-case grid, at the default options and under the rule before
+branch h12 (dp_tolerance 2e-3, no e_prev from a quarter of another outcome):
 
 * per case, the estimate's terms at every level it passed through, and why it was not
   accepted there: ``e_pair`` (SAFETY x |d(N) - d(N/2)| / 3), ``e_prev`` (the quarter pair
@@ -20,8 +24,11 @@ Reports, for the default 1386-case grid (default options):
   ``simulate_once`` call, Python around the loop included), against one run per case at
   N = 81 (error control off, the sweep of commit 605acad);
 
-and for the benchmark set (benchmarks/reference.nc) the accuracy figures of
-``speed_vs_error.py`` (the same summary function) at the default options.  Times in the
+and, for every rule of ``RULES`` (the default with one change each), the grid's cost, the
+benchmark set's (benchmarks/reference.nc) accuracy and estimator honesty as
+``speed_vs_error.py`` computes them (its summary function), and every grid case against
+a run at twice its segments (the only check outside the sample the constants were chosen
+on).  Times in the
 store were measured when the run was made (machine possibly loaded): the node-steps are
 the figure to compare rules by; the sweep itself is timed side by side elsewhere.
 """
@@ -34,7 +41,7 @@ import pickle
 import sys
 import time
 from collections import Counter, defaultdict
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -73,17 +80,22 @@ class Store:
         self.dirty = False
         if path.exists():
             with path.open("rb") as f:
-                saved_base, runs = pickle.load(f)
+                saved, runs = pickle.load(f)
             self.runs = {k: Stored(*v) for k, v in runs.items()}
-            if saved_base != base:
-                raise SystemExit(f"{path}: made with other options: remove it")
+            if saved != self.identity():
+                raise SystemExit(f"{path}: made with other options or another kernel: "
+                                 "remove it")
+
+    def identity(self) -> tuple:
+        """What the runs depend on: the base options and the kernel's sources."""
+        return (self.base, C.kernel_digest())
 
     def save(self) -> None:
         if self.dirty:
             tmp = self.path.with_suffix(".tmp")
             with tmp.open("wb") as f:
                 # plain tuples: the store must not depend on where this module is imported from
-                pickle.dump((self.base, {k: (v.result, v.seconds) for k, v in
+                pickle.dump((self.identity(), {k: (v.result, v.seconds) for k, v in
                                          self.runs.items()}), f)
             os.replace(tmp, self.path)
             self.dirty = False
@@ -251,16 +263,7 @@ def bench_summary(store: Store, params) -> tuple[str, dict]:
     rows = []
     for ref in refs:
         rp = replay(ref["bc"].case, params, store)
-        r = rp.result
-        dp = float(r.dp_norm)
-        true = abs(dp - ref["dp_norm"])
-        rows.append({"ref": ref, "failed": "", "time": rp.seconds, "N": int(r.N),
-                     "status": r.status, "group": r.group or "", "zone": int(r.zone),
-                     "dp_norm": dp, "est": float(r.dp_norm_error),
-                     "converged": int(r.dp_converged), "abs": true,
-                     "rel": true / abs(ref["dp_norm"]) if ref["dp_norm"] else float("nan"),
-                     "agree": (r.status, r.group or "", int(r.zone)) == (
-                         ref["status"], ref["group"], ref["zone"]), "ns": rp.node_steps})
+        rows.append({**S.row(ref, rp.result, rp.seconds, 1), "ns": rp.node_steps})
     kinds = {"sample", "regime", "named"}
     parts = {"grid, converged ref": [r for r in rows if r["ref"]["bc"].kind in kinds
                                      and r["ref"]["ref_converged"]],
@@ -300,16 +303,12 @@ RULES = (
          params=(("dp_tolerance", 2e-3),), quarter_same_outcome=True),
     Rule("no e_prev where the quarter's outcome differs", quarter_same_outcome=True),
     Rule("dp_tolerance 2e-3", params=(("dp_tolerance", 2e-3),)),
-    Rule("dp_tolerance 4e-3", params=(("dp_tolerance", 4e-3),)),
-    Rule("dp_tolerance 4e-3, before's e_prev", params=(("dp_tolerance", 4e-3),),
-         quarter_same_outcome=True),
+    Rule("dp_tolerance 3e-3", params=(("dp_tolerance", 3e-3),)),
     Rule("dp_tolerance 6e-3", params=(("dp_tolerance", 6e-3),)),
     Rule("no e_prev from a quarter below 81 nodes", quarter_min=81),
     Rule("no e_prev at all", quarter_min=10 ** 9),
     Rule("SAFETY 1.5", consts=(("SAFETY", 1.5),)),
     Rule("SAFETY 1.0", consts=(("SAFETY", 1.0),)),
-    Rule("dp_tolerance 4e-3, SAFETY 1.5", params=(("dp_tolerance", 4e-3),),
-         consts=(("SAFETY", 1.5),)),
     Rule("N_multi 81 (multi-contact cases not held)", params=(("N_multi", 81),)),
     Rule("intact multi-contact cases not held to N_multi", intact_multi=True),
     Rule("N_max 321", params=(("N_max", 321),)),
@@ -465,14 +464,21 @@ def main(argv=None) -> int:
     store = Store(args.store, ModelParams(max_R_D=7.0, dp_tolerance=0.0))
     cases = grid_cases()
     store.fill(cases, (21, 41, 81), args.procs)
-    reps = replay_all(cases, params, store, args.procs)
-    out = [f"## Default grid ({len(cases)} cases), default options "
-           f"(dp_tolerance {params.dp_tolerance:g}, N {params.N} .. {params.N_max}, "
-           f"N_multi {params.N_multi})", "", cost_line(reps, store, cases), "",
-           "Why a case was refined past a level (the term that set an estimate above the "
-           "tolerance; MIN_STEPS, N_multi: the other conditions of acceptance):", "",
-           cause_table(reps), "", "Where the node-steps go:", "",
-           class_cost(cases, reps, store), "", floor_line(cases, store)]
+    out = []
+    for rule in (RULES[0], RULES[1]):       # the default, and the rule before branch h12
+        with applied(rule):
+            p = params.replace(**dict(rule.params))
+            reps_rule = replay_all(cases, p, store, args.procs)
+        out += [f"## Default grid ({len(cases)} cases), {rule.label}: dp_tolerance "
+                f"{p.dp_tolerance:g}, N {p.N} .. {p.N_max}, N_multi {p.N_multi}", "",
+                cost_line(reps_rule, store, cases), "",
+                "Why a case was refined past a level (the term that set an estimate above "
+                "the tolerance; MIN_STEPS, N_multi: the other conditions of acceptance):", "",
+                cause_table(reps_rule), "", "Where the node-steps go:", "",
+                class_cost(cases, reps_rule, store), ""]
+        if rule is RULES[0]:
+            reps = reps_rule
+    out += [floor_line(cases, store)]
     if args.csv:
         with args.csv.open("w") as f:
             f.write("D_b,D_t,v_in,n_contacts,final_N,N,e_pair,e_prev,outcome,estimate,why\n")
@@ -496,7 +502,8 @@ def main(argv=None) -> int:
                 "segments (no reference exists on the grid: about 3/4 of the error where "
                 "the levels converge, more where the finer run is itself off).  The "
                 "benchmark's figures are those the constants were chosen on; the grid "
-                "check is the only one on cases outside the sample.", "",
+                "check is the only one on cases outside the sample.  Every rule is the "
+                "committed default with the one change its label names.", "",
                 variants_table(RULES, cases, store, args.procs)]
     store.save()
     C.publish(head, out, digest0, "refine_replay")

@@ -51,7 +51,7 @@ TARGET_INTACT_P99 = 1e-3     # relative dp_norm error, intact stems (issue 11)
 TARGET_RUPT_P99 = 2e-3       # absolute dp_norm error, first-contact ruptures (issue 11)
 REPEATS = 1
 FIXED_N = (41, 81, 161, 321)
-TOLERANCES = (4e-3, 2e-3, 1e-3)
+TOLERANCES = (6e-3, 4e-3, 2e-3, 1e-3)
 
 
 @dataclass(frozen=True)
@@ -140,6 +140,11 @@ def measure_one(setting: Setting, ref, repeats: int) -> dict:
         t, r, n = C.timed_median(lambda: simulate(case, p), repeats)
     except Exception as e:  # a failed setting is a result, not a crash
         return {"ref": ref, "failed": f"{type(e).__name__}: {e}", "time": float("nan")}
+    return row(ref, r, t, n)
+
+
+def row(ref, r, t: float, n: int) -> dict:
+    """The summary row of result ``r`` of case ``ref`` that took ``t`` s in ``n`` calls."""
     dp = float(r.dp_norm)
     true = abs(dp - ref["dp_norm"])
     return {"ref": ref, "failed": "", "time": t, "runs": n, "N": int(r.N),

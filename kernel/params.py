@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from typing import Any, Mapping
 
 
-DP_TOLERANCE_DEFAULT = 2e-3   # see README 'Speed and accuracy': measured to meet the targets
+DP_TOLERANCE_DEFAULT = 4e-3   # see README 'Speed and accuracy': measured to meet the targets
 N_MAX_DEFAULT = 641
 N_MULTI_DEFAULT = 161
 N_DEFAULT = 81                # commit 605acad's N: the single run of dp_tolerance=off
