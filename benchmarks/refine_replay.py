@@ -312,6 +312,11 @@ RULES = (
     Rule("N_multi 81 (multi-contact cases not held)", params=(("N_multi", 81),)),
     Rule("intact multi-contact cases not held to N_multi", intact_multi=True),
     Rule("N_max 321", params=(("N_max", 321),)),
+    Rule("levels 121, 241, 481 (N 121, N_multi 121, N_max 481)",
+         params=(("N", 121), ("N_multi", 121), ("N_max", 481))),
+    Rule("levels 61 .. 481 (N 61, N_multi 121, N_max 481)",
+         params=(("N", 61), ("N_multi", 121), ("N_max", 481))),
+    Rule("start at N_multi (N 161)", params=(("N", 161),)),
 )
 
 
