@@ -7,7 +7,7 @@
 # settings SCENE_SET (default "dp_tolerance=off N=81": one run at N = 81 per case, the
 # commit-605acad resolution; error control would cost ~5x, and on cables every case runs
 # to t_max).  What these settings cost in accuracy is measured, not assumed: two sweeps
-# are repeated with error control on (dp_tolerance 2e-3) and docs/scenes.md compares them.
+# are repeated with error control on (the default dp_tolerance) and docs/scenes.md compares them.
 #
 # 1. x_impact: pinned, a 4-d cube with the [grid] axis x_impact = 0.25 L, 0.375 L, 0.5 L
 #                                                                    -> OUTDIR/x_impact.nc
