@@ -165,9 +165,25 @@ def support_results(outdir: Path) -> list[dict]:
 
 
 def accuracy_results(outdir: Path) -> list[dict]:
-    """Each error-controlled scene (A) against the same scene at the scene settings (B)."""
-    return [{"scene": s, "cmp": compare.analyse(_open(outdir, s.name), _open(outdir, s.of))}
-            for s in SCENES if s.kind == "ec"]
+    """Each error-controlled scene (A) against the same scene at the scene settings (B),
+    with A's dp_tolerance."""
+    out = []
+    for s in SCENES:
+        if s.kind == "ec":
+            a = _open(outdir, s.name)
+            out.append({"scene": s, "cmp": compare.analyse(a, _open(outdir, s.of)),
+                        "dp_tolerance": a.option("dp_tolerance")})
+    return out
+
+
+def _tolerance_words(acc: list[dict]) -> str:
+    """'dp_tolerance T, the default' (or the default it then had, and today's)."""
+    default = ModelParams().dp_tolerance
+    tols = sorted({float(r["dp_tolerance"]) for r in acc})
+    text = "dp_tolerance " + ", ".join(f"{t:g}" for t in tols)
+    if tols == [float(default)]:
+        return text + ", the default"
+    return text + f", the default when these cubes were made; it is {float(default):g} now"
 
 
 def total_shares(cmp: dict, side: str) -> dict:
@@ -385,7 +401,7 @@ def render(data: dict, outdir: Path, figures: dict, made_by: str, scene_set: str
             "checked against a rope's strength.", ""]
 
     out += ["## What the accuracy settings cost", "",
-            "The same scene swept with error control on (dp_tolerance 2e-3, the default) as A "
+            f"The same scene swept with error control on ({_tolerance_words(acc)}) as A "
             "and at the scene settings as B:", ""]
     for r in acc:
         out.append(f"- **{r['scene'].of}**: {_change_line(r['cmp'])}.")
