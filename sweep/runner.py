@@ -15,7 +15,6 @@ import socket
 import sys
 import time
 import uuid
-from collections import Counter
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Optional
