@@ -2,7 +2,9 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
+from typing import NoReturn
 
 from .mpienv import launcher_rank as _launcher_rank   # rank 0 prints usage errors once
 from .options import describe_options
@@ -125,6 +127,33 @@ def build_parser() -> argparse.ArgumentParser:
                        help="write the cube even if some parts are missing (they are named); "
                             "their cells get status 'pending'. Default: refuse")
     return top
+
+
+def console_main() -> None:
+    """The ``stemsweep`` command and ``python -m sweep``: ``main``, then ``exit_now``."""
+    try:
+        code = main()
+        sys.stdout.flush()
+    except BrokenPipeError:
+        # the reader went away (e.g. '| head'): not an error of ours; keep Python from
+        # complaining again while it closes stdout
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        code = 0
+    exit_now(code)
+
+
+def exit_now(code: int) -> NoReturn:
+    """End the process with ``code``: flush the streams, finalize MPI if it was started,
+    and skip Python's interpreter teardown.  With numba's compiled code loaded the teardown
+    (collecting LLVM objects, atexit handlers) took 0.1-0.2 s of a 1-case sweep's 0.9 s on
+    every rank; everything the commands write is closed before they return (the cube, the
+    part files, the lock), so nothing is left for the teardown to do."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    mpi = sys.modules.get("mpi4py.MPI")
+    if mpi is not None and mpi.Is_initialized() and not mpi.Is_finalized():
+        mpi.Finalize()
+    os._exit(code)
 
 
 def main(argv: list[str] | None = None) -> int:
