@@ -43,7 +43,10 @@ def pieces(tmp: Path, tag: str):
          ["-c", "from mpi4py import MPI; import sweep.runner, kernel"], True),
         ("+ kernel.warm_up(), ranks one after the other", ["-c", SEQ], True),
         ("+ kernel.warm_up(), ranks at once", ["-c", PAR], True),
-        ("import xarray, netCDF4 (1 process)", ["-c", "import xarray, netCDF4"], False),
+        ("import xarray, netCDF4 (1 process: 605acad's rank 0 writes the cube with them)",
+         ["-c", "import xarray, netCDF4"], False),
+        ("import netCDF4 (1 process: this tree's rank 0 writes with it alone)",
+         ["-c", "import netCDF4"], False),
         ("whole sweep, 1-case grid", ["-m", "sweep", "run", "--grid", str(grid), "--out",
                                       str(tmp / f"{tag}.nc"), "--force", "--quiet"], True),
     ]
@@ -88,10 +91,10 @@ def main(argv=None) -> int:
         o, t = res[("other", k)], res[("this", k)]
         r += [C.fmt(C.med(o), ".3g"), C.fmt(C.med(t), ".3g"),
               C.fmt(C.med([x / y for x, y in zip(o, t)]), ".2f")]
-    print(C.md_table(["command (wall of the whole process)", "other s (median)",
-                      "this s (median)", "other / this (median of pairs)"], rows))
-    print()
-    print(f"{a.repeats} interleaved runs each; 2 ranks; numba cache filled.")
+    out = [C.md_table(["command (wall of the whole process)", "other s (median)",
+                       "this s (median)", "other / this (median of pairs)"], rows), "",
+           f"{a.repeats} interleaved runs each; 2 ranks; numba cache filled."]
+    C.publish(head, out, C.kernel_digest(), "startup_cost")
     return 0
 
 

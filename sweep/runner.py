@@ -29,7 +29,7 @@ from .lock import RunLock, pid_alive
 from .options import Options, build_options, parse_assignments
 from .space import CaseSpace, part_cases
 from .cube import CUBE_KIND, Layout
-from .version import code_version
+from .version import PendingVersion
 
 EXIT_BAD_INPUT = 2
 EXIT_INTERRUPTED = 3
@@ -223,7 +223,7 @@ def _finished_cube_reason(out: Path, manifest: dict) -> str:
     return f"{out} is complete already; nothing to resume"
 
 
-def quiet_allreduce_max(comm, value: int, poll: float = 0.005, watch=None) -> int:
+def quiet_allreduce_max(comm, value: int, poll: float = 0.001, watch=None) -> int:
     """The largest ``value`` over the ranks, waiting asleep (see quiet_barrier)."""
     from mpi4py import MPI
     send = np.array([value], dtype=np.int64)
@@ -236,7 +236,7 @@ def quiet_allreduce_max(comm, value: int, poll: float = 0.005, watch=None) -> in
     return int(recv[0])
 
 
-def quiet_barrier(comm, poll: float = 0.005, watch=None) -> None:
+def quiet_barrier(comm, poll: float = 0.001, watch=None) -> None:
     """A barrier that sleeps while it waits.  MPI_Barrier spins: ranks waiting for rank 0
     to compile, or to write the cube, would take CPU from it when ranks outnumber cores.
     ``watch()`` is called while waiting (see _PeerWatch)."""
@@ -278,6 +278,7 @@ def run(args) -> int:
 
     payload = None
     held: list[RunLock] = []           # rank 0: the output's lock, once taken
+    version = PendingVersion() if rank == 0 else None
     if rank == 0:
         try:
             plan, done, nothing = prepare(args, size, held)
@@ -300,7 +301,8 @@ def run(args) -> int:
 
     try:
         return _run_planned(comm, plan, done if rank == 0 else None, interrupted, t_start,
-                            quiet=args.quiet, flush_every=args.checkpoint_every, lock=lock)
+                            quiet=args.quiet, flush_every=args.checkpoint_every, lock=lock,
+                            version=version)
     except Exception as e:
         if lock:
             lock.release()
@@ -317,7 +319,8 @@ def run(args) -> int:
 
 def _run_planned(comm, plan: Plan, done: Optional[np.ndarray], interrupted: _Interrupt,
                  t_start: float, quiet: bool, flush_every: float,
-                 lock: Optional[RunLock] = None) -> int:
+                 lock: Optional[RunLock] = None,
+                 version: Optional[PendingVersion] = None) -> int:
     from kernel import cache_is_filled, simulate, warm_up
 
     from . import schedule
@@ -338,6 +341,10 @@ def _run_planned(comm, plan: Plan, done: Optional[np.ndarray], interrupted: _Int
         if rank != 0:
             warm_up()
     compile_s = time.perf_counter() - t0
+    if rank == 0:
+        # the cube's library, imported now: rank 0 loads the kernel first and would
+        # otherwise wait here for the others, then import it after the cases (0.08 s)
+        import netCDF4  # noqa: F401
     quiet_barrier(comm)
 
     writer = checkpoint.PartWriter(plan.parts, plan.run_id, rank, dtype, flush_every,
@@ -426,7 +433,7 @@ def _run_planned(comm, plan: Plan, done: Optional[np.ndarray], interrupted: _Int
     from .assemble import assemble
     from .ncfile import write_error
     ended = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
-    attrs = cube_attributes(plan, size, ended)
+    attrs = cube_attributes(plan, size, ended, version.result())
     attrs.update(run_stats(stats, span, size, n_before))
     t_write = time.perf_counter()
     try:
@@ -505,8 +512,10 @@ def run_stats(stats, span: float, size: int, n_before: int) -> dict:
             "run_parallel_efficiency": float(sum(busy) / (size * span)) if span > 0 else 0.0}
 
 
-def cube_attributes(plan: Plan, size: int, ended: str) -> dict:
-    version, commit = code_version()
+def cube_attributes(plan: Plan, size: int, ended: str,
+                    code: tuple[str, Optional[str]]) -> dict:
+    """The cube's global attributes; ``code``: (package version, git commit or None)."""
+    version, commit = code
     g = plan.grid
     attrs = {
         "Conventions": "CF-1.10",
