@@ -15,7 +15,6 @@ The numba cache is filled first (one untimed sweep per tree).
 from __future__ import annotations
 
 import argparse
-import os
 import subprocess
 import sys
 import tempfile

@@ -130,7 +130,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def console_main() -> None:
-    """The ``stemsweep`` command and ``python -m sweep``: ``main``, then ``exit_now``."""
+    """The ``stemsweep`` command and ``python -m sweep``: ``main``, then ``leave``."""
     try:
         code = main()
         sys.stdout.flush()
@@ -139,21 +139,24 @@ def console_main() -> None:
         # complaining again while it closes stdout
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         code = 0
-    exit_now(code)
+    leave(code)
 
 
-def exit_now(code: int) -> NoReturn:
-    """End the process with ``code``: flush the streams, finalize MPI if it was started,
-    and skip Python's interpreter teardown.  With numba's compiled code loaded the teardown
-    (collecting LLVM objects, atexit handlers) took 0.1-0.2 s of a 1-case sweep's 0.9 s on
-    every rank; everything the commands write is closed before they return (the cube, the
-    part files, the lock), so nothing is left for the teardown to do."""
+def leave(code: int) -> NoReturn:
+    """Exit with ``code`` without the garbage collector's passes over everything loaded.
+
+    With numba's compiled code loaded, the interpreter's final collections took 0.1-0.15 s
+    of a 1-case sweep's 0.7-0.9 s on every rank; freezing the heap skips them.  The exit
+    itself stays Python's own (atexit: mpi4py's MPI_Finalize), because under MPICH's
+    mpiexec a rank that ends with os._exit after MPI_Finalize loses the job's exit status
+    (measured: a rank exiting 1 gave mpiexec status 0).  Everything the commands write is
+    closed before they return (the cube, the part files, the lock)."""
+    import gc
     sys.stdout.flush()
     sys.stderr.flush()
-    mpi = sys.modules.get("mpi4py.MPI")
-    if mpi is not None and mpi.Is_initialized() and not mpi.Is_finalized():
-        mpi.Finalize()
-    os._exit(code)
+    gc.disable()
+    gc.freeze()
+    sys.exit(code)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -9,6 +9,7 @@ checkpoint or cube that cannot be written, a rank lost): the checkpoint stays us
 from __future__ import annotations
 
 import datetime as _dt
+import importlib
 import os
 import signal
 import socket
@@ -344,7 +345,7 @@ def _run_planned(comm, plan: Plan, done: Optional[np.ndarray], interrupted: _Int
     if rank == 0:
         # the cube's library, imported now: rank 0 loads the kernel first and would
         # otherwise wait here for the others, then import it after the cases (0.08 s)
-        import netCDF4  # noqa: F401
+        importlib.import_module("netCDF4")
     quiet_barrier(comm)
 
     writer = checkpoint.PartWriter(plan.parts, plan.run_id, rank, dtype, flush_every,
