@@ -72,8 +72,7 @@ def assemble(parts, manifest: dict, layout: Layout, expected: np.ndarray, kept: 
     try:
         for k in range(layout.slabs):
             lo, hi = layout.slab_range(k)
-            f_lo, f_hi = lo * layout.row_cells, hi * layout.row_cells
-            want = expected[np.searchsorted(expected, f_lo):np.searchsorted(expected, f_hi)]
+            want = layout.in_slab(k, expected)
             rec = checkpoint.slab_records(index.get(k, []), manifest, dtype, k,
                                           layout.slab_cases)
             rec = rec[np.isin(rec["case"], want)]
@@ -81,8 +80,7 @@ def assemble(parts, manifest: dict, layout: Layout, expected: np.ndarray, kept: 
             if len(missing):
                 raise MissingRecords(f"{len(missing)} cases have no record (first: "
                                    f"{missing[:5]})")
-            in_slab = kept[np.searchsorted(kept, f_lo):np.searchsorted(kept, f_hi)]
-            others = np.setdiff1d(in_slab, want)
+            others = np.setdiff1d(layout.in_slab(k, kept), want)
             cube.write(lo, hi, slab_values(layout, rec, lo, hi, others, PENDING_MESSAGE))
             tally.add(rec)
         final = {}

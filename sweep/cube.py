@@ -16,6 +16,7 @@ slab of rows [lo, hi) holds the flat indices [lo * row_cells, hi * row_cells).
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from typing import Any, Optional
@@ -59,7 +60,8 @@ class Variable:
     field: Optional[int] = None        # the column of records["contacts"]
 
 
-def variables() -> list[Variable]:
+@functools.lru_cache(maxsize=None)
+def variables() -> tuple[Variable, ...]:
     """The per-cell variables of every cube, in file order."""
     out = [
         Variable("status", np.int8, STATUS_CODE["excluded"], {
@@ -85,7 +87,7 @@ def variables() -> list[Variable]:
                      {"long_name": long_name, "units": units}, per_contact=True, field=k)
             for k, (name, units, long_name) in enumerate(CONTACT_FIELDS)]
     out.append(Variable("message", object, EXCLUDED_MESSAGE, {"long_name": "status message"}))
-    return out
+    return tuple(out)
 
 
 @dataclass(frozen=True)
@@ -136,6 +138,12 @@ class Layout:
     def slab_range(self, k: int) -> tuple[int, int]:
         """Rows [lo, hi) of slab ``k``."""
         return k * self.slab_rows, min(self.rows, (k + 1) * self.slab_rows)
+
+    def in_slab(self, k: int, cases: np.ndarray) -> np.ndarray:
+        """The flat indices of ``cases`` (ascending) that lie in slab ``k``."""
+        lo, hi = self.slab_range(k)
+        return cases[np.searchsorted(cases, lo * self.row_cells):
+                     np.searchsorted(cases, hi * self.row_cells)]
 
     def chunk_rows(self) -> int:
         """Rows per HDF5 chunk: one sample of an ensemble (reading one sample reads one

@@ -110,7 +110,7 @@ def _merge(parts: dict, base: str, out: Path, allow_missing: bool) -> tuple[int,
     try:
         for s in range(layout.slabs):
             lo, hi = layout.slab_range(s)
-            f_lo, f_hi = lo * layout.row_cells, hi * layout.row_cells
+            f_lo = lo * layout.row_cells
             chunks = []
             for key, part in parts.items():
                 if layout.samples:
@@ -118,15 +118,14 @@ def _merge(parts: dict, base: str, out: Path, allow_missing: bool) -> tuple[int,
                     if p_hi <= lo or p_lo >= hi:
                         continue                       # none of this part's samples here
                 rec = records_from_slab(part.read(lo, hi), f_lo, dtype, SIMULATED)
-                exp = expected[key]
-                want = exp[np.searchsorted(exp, f_lo):np.searchsorted(exp, f_hi)]
+                want = layout.in_slab(s, expected[key])
                 if not np.array_equal(rec["case"], want):
                     raise ParameterError(f"{part.path}: its cases are not those of part "
                                          f"{key[0]}/{key[1]} (the parts do not cover their "
                                          "kept cases exactly once)")
                 chunks.append(rec)
             rec = np.concatenate(chunks) if chunks else np.zeros(0, dtype=dtype)
-            in_slab = kept[np.searchsorted(kept, f_lo):np.searchsorted(kept, f_hi)]
+            in_slab = layout.in_slab(s, kept)
             absent = np.setdiff1d(in_slab, rec["case"])
             cube.write(lo, hi, slab_values(layout, rec, lo, hi, absent, pending_message))
             cases += len(in_slab)
