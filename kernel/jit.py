@@ -18,9 +18,45 @@ import os
 import sys
 from pathlib import Path
 
-import numba
-from numba import njit
-from numba.core import config as _numba_config
+
+class _Refuse:
+    """An import hook that refuses the named modules (and their submodules): numba catches
+    the ImportError and goes on without them.  A refused import leaves nothing behind in
+    ``sys.modules``, so the module imports normally once the hook is removed."""
+
+    def __init__(self, names, why):
+        self.names, self.why = tuple(names), why
+
+    def find_spec(self, name, path=None, target=None):
+        if any(name == n or name.startswith(n + ".") for n in self.names):
+            raise ImportError(f"{name}: {self.why}")
+        return None
+
+
+@contextlib.contextmanager
+def _refusing(names, why):
+    names = [n for n in names if n not in sys.modules]
+    if not names:
+        yield
+        return
+    hook = _Refuse(names, why)
+    sys.meta_path.insert(0, hook)
+    try:
+        yield
+    finally:
+        sys.meta_path.remove(hook)
+
+
+# ``import numba`` imports scipy only to check that its version is >= 1.0, and yaml only to
+# read a ``.numba_config.yaml`` in the working directory: 40 ms of every process's start-up
+# (benchmarks/startup_cost.py).  Neither is wanted here: scipy (imported by the ensembles
+# for sampling) is >= 1.0 by the project's own requirement, and yaml is refused only where
+# there is no such file (with one, numba reads it as usual).
+with _refusing(["scipy"] + ([] if os.path.isfile(".numba_config.yaml") else ["yaml"]),
+               "not imported while numba loads"):
+    import numba
+from numba import njit  # noqa: E402
+from numba.core import config as _numba_config  # noqa: E402
 
 _KERNEL_DIR = Path(__file__).resolve().parent
 
@@ -73,15 +109,6 @@ def kernel_njit(fn):
         _numba_config.CACHE_DIR = saved
 
 
-class _NoScipyLinalg:
-    """An import hook that refuses ``scipy.linalg`` (see ``without_blas_probe``)."""
-
-    def find_spec(self, name, path=None, target=None):
-        if name == "scipy.linalg" or name.startswith("scipy.linalg."):
-            raise ImportError(f"{name}: not imported while the kernel loads")
-        return None
-
-
 @contextlib.contextmanager
 def without_blas_probe():
     """Load or compile the kernel without numba's BLAS probe.
@@ -94,12 +121,32 @@ def without_blas_probe():
     out its BLAS-backed functions, which the kernel does not use (if it ever did, compiling
     it would fail loudly).  A process that imported scipy.linalg before is left alone, and
     scipy.linalg imports normally afterwards (a failed import is not cached)."""
-    if "scipy.linalg" in sys.modules:
+    with _refusing(["scipy.linalg"], "not imported while the kernel loads"):
         yield
-        return
-    hook = _NoScipyLinalg()
-    sys.meta_path.insert(0, hook)
+
+
+@contextlib.contextmanager
+def loading_without_registries(dispatcher):
+    """Load ``dispatcher``'s cached machine code without numba's registry set-up.
+
+    Before it loads a cached function numba 'refreshes' its target context: it imports
+    some 60 modules of implementations (numba.cpython.*, numba.np.*, typed containers,
+    jitclass ...) and installs their registries, which only a *compile* needs: 80-100 ms
+    of the 140-175 ms a process took to load the loop.  Loading needs only numba's
+    runtime (NRT: the kernel allocates its work arrays).  So the first refresh of the
+    context inside this block initializes the runtime alone, and removes itself: any later
+    refresh, such as a compile after a cache miss, is numba's own and loads everything.
+    The loaded code is the same machine code either way (the test suite compares results
+    with a process that loaded it the plain way)."""
+    ctx = dispatcher.targetctx
+
+    def runtime_only():
+        del ctx.refresh          # once; then the class's refresh again
+        from numba.core.runtime import nrt
+        nrt.rtsys.initialize(ctx)
+
+    ctx.refresh = runtime_only
     try:
         yield
     finally:
-        sys.meta_path.remove(hook)
+        ctx.__dict__.pop("refresh", None)

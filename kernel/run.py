@@ -1,6 +1,7 @@
 """Run one case: scene -> numba loop -> CaseResult, under error control (kernel/refine.py)."""
 from __future__ import annotations
 
+import contextlib
 import time
 
 import numpy as np
@@ -9,7 +10,7 @@ from . import layout as Y
 from .case import Case
 from .groups import GroupRule
 from .integrate import integrate
-from .jit import without_blas_probe
+from .jit import cache_is_filled, loading_without_registries, without_blas_probe
 from .params import ModelParams
 from .refine import controlled
 from .result import CaseResult, build_result
@@ -49,12 +50,15 @@ def simulate(case: Case, params: ModelParams = ModelParams(), rule: GroupRule = 
 
 
 def simulate_once(case: Case, params: ModelParams = ModelParams(), rule: GroupRule = GroupRule(),
-                  series_dt: float = 0.0) -> CaseResult:
-    """One run at ``params.N`` (``params.dp_tolerance`` is not looked at)."""
+                  series_dt: float = 0.0, cut_at: int = 0) -> CaseResult:
+    """One run at ``params.N`` (``params.dp_tolerance`` is not looked at).  ``cut_at`` >= 1:
+    end the run as soon as the block has left for good after at least that many contacts,
+    before the free stem settles (``CaseResult.cut``; for error control's companion runs,
+    which need only dp_norm and the contacts: these are final then)."""
     case.check_ratio(params.max_R_D)
     if not _compiled:
         warm_up()
-    scene = build_scene(case, params, series_dt)
+    scene = build_scene(case, params, series_dt, cut_at)
     stem = scene.stem
     contacts, series, out = _buffers(scene, params.max_contacts)
     t0 = time.perf_counter()
@@ -82,7 +86,9 @@ def warm_up() -> float:
     global _compiled
     t0 = time.perf_counter()
     scene = build_scene(Case(0.6, 0.6, 5.0), ModelParams(N=5, t_max=1e-3, dp_tolerance=0.0))
-    with without_blas_probe():
+    lean = loading_without_registries(integrate) if cache_is_filled() else \
+        contextlib.nullcontext()
+    with without_blas_probe(), lean:
         integrate(scene.stem.conn, scene.stem.node, scene.sc, *_buffers(scene, 1))
     _compiled = True
     return time.perf_counter() - t0
