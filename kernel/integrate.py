@@ -100,6 +100,7 @@ def integrate(conn, node, sc, contacts, series, out):
     mwr1 = sc[Y.IN_MWR1]
     mwr2 = sc[Y.IN_MWR2]
     mwr3 = sc[Y.IN_MWR3]
+    cut_at = int(sc[Y.IN_CUT])
     supp_kind = int(sc[Y.IN_SUPP_KIND])
     k_sup = sc[Y.IN_KSUP]
     c_sup = sc[Y.IN_CSUP]
@@ -244,6 +245,7 @@ def integrate(conn, node, sc, contacts, series, out):
     t_eb_min1 = math.nan
     eb_min1 = math.inf
     t_stop_rule = math.nan
+    cut = 0.0
     snap = np.zeros(8)                   # W_ext, W_bend, W_shear, W_cont, dEk_stem, W_damp, E_rec, W_supp
     wsup_prev = 0.0
     status = Y.STATUS_UNRESOLVED
@@ -574,14 +576,17 @@ def integrate(conn, node, sc, contacts, series, out):
         if (not in_contact) and n_c > 0 and vb_sync <= 0.0 and \
                 (n % CHECK_EVERY == 0 or n == n_steps):
             settled = t - max(t_peak, t_last_end) >= settle
+            # a run that is never reported needs only what is final once the block has
+            # left for good (dp_norm, the contacts): it may end then, unsettled
+            cut_now = early and 0 < cut_at <= n_c and not settled
             holds = False
-            if (settled or n == n_steps) and supp_kind == KIND_CABLE:
+            if (settled or n == n_steps or cut_now) and supp_kind == KIND_CABLE:
                 # a stem on cables can leave as a whole and its rigid-body motion never
                 # decays, so no energy bound keeps it from the block: the rule never holds
                 # before t_max (the settle time is infinite) and there the outputs are
                 # those of [0, t_max], as the message says
                 holds = n == n_steps
-            elif settled or n == n_steps:
+            elif settled or n == n_steps or cut_now:
                 # soft rest configuration and energy bound (see the module docstring);
                 # spring supports: their stored energy joins the bound and their
                 # flexibility the reach (scene.py); the rest state has them unstretched
@@ -618,9 +623,10 @@ def integrate(conn, node, sc, contacts, series, out):
                 if math.isnan(t_stop_rule) and settled:
                     t_stop_rule = t
                 # at t_max the block's escape alone decides: the outputs are those of [0, t_max]
-                if (early and settled) or n == n_steps:
+                if (early and settled) or n == n_steps or cut_now:
                     status = Y.STATUS_OK
                     v_out = vb_sync
+                    cut = 1.0 if cut_now and n != n_steps else 0.0
                     break
 
         if n == n_steps:
@@ -675,4 +681,5 @@ def integrate(conn, node, sc, contacts, series, out):
     out[Y.O_EB_MIN1] = eb_min1 if math.isfinite(eb_min1) else math.nan
     out[Y.O_T_STOP_RULE] = t_stop_rule
     out[Y.O_W_SUPP] = scale * snap[7]
+    out[Y.O_CUT] = cut
     return n_rec

@@ -56,7 +56,10 @@ IN_JR_OFF = 26       # the right-hand moment extrapolation starts at connection 
 IN_MWR1 = 27         # its weights (the centred hit: the left ones, IN_MW*)
 IN_MWR2 = 28
 IN_MWR3 = 29
-N_IN = 30
+IN_CUT = 30          # >= 1: end the run once the block has left for good after at least this
+#                      many contacts, without following the free stem until it settles
+#                      (error control's runs that are never reported); 0: never
+N_IN = 31
 
 # --- scalar outputs: out[slot]; forces and energies are full-stem values
 O_STATUS = 0         # status code (STATUS_*)
@@ -86,7 +89,9 @@ O_T_EB_MIN1 = 23     # instant of the block's least kinetic energy during the fi
 O_EB_MIN1 = 24       # that kinetic energy / E_in [1]
 O_T_STOP_RULE = 25   # instant the stop rule first held (nan if never) [s]
 O_W_SUPP = 26        # work of the supports at the end of the last contact (stored + dissipated) [J]
-N_OUT = 27
+O_CUT = 27           # 1: ended by IN_CUT before the free stem settled (M_max, w_mid_max, the
+#                      zone are those of [0, t_end] only); 0: ended as usual
+N_OUT = 28
 
 # --- per-contact records: contacts[k, field]
 K_START = 0          # start [s]

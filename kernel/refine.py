@@ -34,6 +34,18 @@ difference |d(N) - d(N/2)| (at least), so the case is refined. The reported case
 the finest run made; its error estimate is reported beside it (``dp_norm_error``) and
 nothing is extrapolated, so every output belongs to one run.
 
+Runs that are never reported end as soon as the block has left for good, without following
+the free stem until it settles (``simulate_once(cut_at=...)``; 70 % of an intact
+multi-contact run's steps come after its last contact, 93 % of a single contact's, on the
+default grid at N = 81): the companions at the start, and a run below ``N_multi`` once it has
+two contacts (it cannot be accepted) unless it is the last level.  What they are used
+for, dp_norm and the contacts, is final then (the block flies on at constant velocity and
+the stop rule's bound says the stem cannot reach it again), so every estimate is the one
+the whole runs would give; their M_max and zone are not final, so a pair with a cut run
+compares status, rupture contact and group only.  (``status_changed`` compares with the
+first run's status at its end, which for a cut run is before a rupture of the free stem
+could happen; none is known on the default grid.)
+
 A case whose estimate exceeds ``dp_tolerance`` is rerun with twice the segments (the old
 fine and half runs become the new half and quarter companions: one new run per level)
 until the estimate meets the tolerance or the next level would exceed ``N_max``; then the
@@ -64,7 +76,7 @@ MULTI_FLOOR = 2e-3  # least estimate of a case with two or more contacts: their 
 #                    1281 (reference.md: the cases flagged not converged are all such),
 #                    unseen by the coarser levels
 
-RunOnce = Callable[[Case, ModelParams, GroupRule, float], CaseResult]
+RunOnce = Callable[[Case, ModelParams, GroupRule, float, int], CaseResult]
 
 
 def coarser(N: int) -> int:
@@ -82,6 +94,14 @@ def outcome(r: CaseResult) -> tuple:
     return (r.status, r.rupture_contact, r.group, r.zone)
 
 
+def same_outcome(a: CaseResult, b: CaseResult) -> bool:
+    """``outcome`` equal; a run cut before the free stem settled has no final zone, so a
+    pair with one is compared without it."""
+    if a.cut or b.cut:
+        return outcome(a)[:3] == outcome(b)[:3]
+    return outcome(a) == outcome(b)
+
+
 def estimate(fine: CaseResult, half: CaseResult, quarter: CaseResult | None) -> float:
     """Estimated absolute error of ``fine.dp_norm`` (dp_norm units); inf when a dp_norm is
     not finite (an unstable run)."""
@@ -94,7 +114,7 @@ def estimate(fine: CaseResult, half: CaseResult, quarter: CaseResult | None) -> 
     if quarter is not None and math.isfinite(quarter.dp_norm):
         est = max(est, abs(d_h - quarter.dp_norm) / ratio / 2.0 ** ORDER)
     est = max(SAFETY * est, MULTI_FLOOR if fine.n_contacts >= 2 else FLOOR)
-    if outcome(fine) != outcome(half):
+    if not same_outcome(fine, half):
         est = max(est, diff)
     return est
 
@@ -123,23 +143,29 @@ def controlled(case: Case, params: ModelParams, rule: GroupRule, series_dt: floa
         return run_once(case, params, rule, series_dt)
     single = params.replace(dp_tolerance=0.0)
 
-    def run(N: int, series: float = 0.0) -> CaseResult:
-        return run_once(case, single.replace(N=N), rule, series)
+    def run(N: int, series: float = 0.0, cut_at: int = 0) -> CaseResult:
+        return run_once(case, single.replace(N=N), rule, series, cut_at)
+
+    todo = levels(params)
+
+    def fine_cut(k: int) -> int:
+        # a run below N_multi with two contacts cannot be accepted: unless it is the last
+        # level, it may end once the block has left (it will only be a companion)
+        return 2 if todo[k] < params.N_multi and k + 1 < len(todo) else 0
 
     # time histories (series_dt) only in the runs that may be reported, not in the
     # companions; the quarter companion only where it has a node at mid-span
-    quarter = run(coarser(coarser(params.N))) if (params.N - 1) % 8 == 0 else None
-    half = run(coarser(params.N))
-    todo = levels(params)
-    fine = run(todo[0], series_dt)
+    quarter = run(coarser(coarser(params.N)), cut_at=1) if (params.N - 1) % 8 == 0 else None
+    half = run(coarser(params.N), cut_at=1)
+    fine = run(todo[0], series_dt, fine_cut(0))
     first_status = fine.status
     wall = (quarter.wall_time if quarter else 0.0) + half.wall_time + fine.wall_time
     est = estimate(fine, half, quarter)
-    for N in todo[1:]:
+    for k in range(1, len(todo)):
         if accepted(fine, est, params):
             break
         quarter, half = half, fine
-        fine = run(N, series_dt)
+        fine = run(todo[k], series_dt, fine_cut(k))
         wall += fine.wall_time
         est = estimate(fine, half, quarter)
     met = accepted(fine, est, params)

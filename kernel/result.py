@@ -105,6 +105,7 @@ class CaseResult:
     N: int = 0                          # nodes of the run reported (params.N: the first tried)
     dp_converged: int = -1              # see INTEGERS
     status_changed: int = -1            # see INTEGERS
+    cut: int = 0                        # 1: ended unsettled (layout.O_CUT): never reported
 
     def __getattr__(self, name: str) -> Any:
         values = self.__dict__.get("values")
@@ -182,12 +183,16 @@ def build_result(case: Case, p: ModelParams, rule: GroupRule, out: np.ndarray,
                       group=group, zone=zone, n_contacts=n_c, n_counted_contacts=counted,
                       contacts=stored,
                       values=values, rupture_contact=rupt_contact,
-                      steps=int(out[Y.O_STEPS]), series=series, N=p.N)
+                      steps=int(out[Y.O_STEPS]), series=series, N=p.N,
+                      cut=int(out[Y.O_CUT]))
 
 
 def _message(status: str, v: dict[str, float], out: np.ndarray, n_c: int, rupt_contact: int,
              p: ModelParams) -> str:
     if status == "ok":
+        if out[Y.O_CUT]:
+            return f"block left for good after {n_c} contact(s); run ended then, before " \
+                   f"the free stem settled (M_max, w_mid_max, zone: up to t_end only)"
         if np.isnan(out[Y.O_T_STOP_RULE]):
             return f"block left for good after {n_c} contact(s); run to t_max = " \
                    f"{p.t_max:g} s (the free stem had not settled: outputs over [0, t_max])"

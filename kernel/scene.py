@@ -231,9 +231,10 @@ def contact_stiffness(case: Case, p: ModelParams) -> float:
     return 4.0 / 3.0 * contact_modulus(p.E_R1, p.nu_1, p.E_R2, p.nu_2) * math.sqrt(R)
 
 
-def build_scene(case: Case, p: ModelParams, series_dt: float = 0.0) -> Scene:
+def build_scene(case: Case, p: ModelParams, series_dt: float = 0.0, cut_at: int = 0) -> Scene:
     """Arrays and step for ``case``; ``series_dt`` [s] > 0 asks for time histories sampled
-    at about that interval (never finer than the step)."""
+    at about that interval (never finer than the step); ``cut_at`` >= 1 ends the run once
+    the block has left for good after that many contacts (layout.IN_CUT)."""
     stem = build_stem(float(case.D_t), p)
     m_b = p.rho_b * case.V_b
     k_c = contact_stiffness(case, p)
@@ -283,5 +284,6 @@ def build_scene(case: Case, p: ModelParams, series_dt: float = 0.0) -> Scene:
     sc[Y.IN_KSUP] = p.k_support
     sc[Y.IN_CSUP] = p.c_support
     sc[Y.IN_SSUP] = p.s_support
+    sc[Y.IN_CUT] = cut_at
     return Scene(stem=stem, sc=sc, dt=dt, n_steps=n_steps, m_b=m_b, k_c=k_c,
                  E_in=0.5 * m_b * case.v_in ** 2, omega_max=omega)

@@ -28,9 +28,9 @@ def _count_runs(monkeypatch) -> list[int]:
     """Count kernel runs (the N of each) made by simulate()."""
     calls: list[int] = []
 
-    def counting(case, params, rule, series_dt=0.0):
+    def counting(case, params, rule, series_dt=0.0, cut_at=0):
         calls.append(params.N)
-        return simulate_once(case, params, rule, series_dt)
+        return simulate_once(case, params, rule, series_dt, cut_at)
     monkeypatch.setattr(run_mod, "simulate_once", counting)
     return calls
 
