@@ -270,6 +270,136 @@ NAMED = (
 )
 
 
+# --- a held-out sample of the default grid -----------------------------------------
+# The tolerance's default was chosen on the set above, so its accuracy there is not an
+# independent check.  These cases were drawn afterwards (``python benchmarks/cases.py
+# --redraw-holdout CUBE``, draw_holdout below, from a cube of the default grid at N = 81,
+# error control off), seeded, without any case of the set above, and no rule or default
+# was tuned on them: HOLDOUT_QUOTA cases of each pool, each pool drawn from what is left:
+#   intact_multi  intact, two or more contacts (zone 1 or 2): where the intact error is;
+#   near_rupt     as in REGIMES (intact with M_max / M_Rupt >= 0.95, or the lowest broken
+#                 v_in of a (D_b, D_t) column above an intact one), half of each;
+#   first_rupt    broken during the first contact;
+#   any           uniform over the rest of the grid.
+# Their reference: ``make_reference.py --set holdout`` (holdout_reference.nc); the
+# accuracy of every tolerance on them: ``speed_vs_error.py --set holdout``.
+# At the draw, pools in the grid: intact_multi 380, near_rupt_intact 54, near_rupt_broken 108, first_rupt 574, any 1386.
+HOLDOUT_SEED = 20261216
+HOLDOUT_QUOTA = {"intact_multi": 40, "near_rupt": 20, "first_rupt": 20, "any": 20}
+HOLDOUT_ROWS: tuple[tuple[int, float, float, float, str], ...] = (
+    # HOLDOUT-BEGIN
+    (18, 0.7132662250107106, 0.45, 5.0, 'intact_multi'),
+    (28, 0.8116830365159924, 0.3, 5.0, 'intact_multi'),
+    (30, 0.8116830365159924, 0.4, 5.0, 'intact_multi'),
+    (54, 0.9577520049188499, 0.3, 5.0, 'intact_multi'),
+    (56, 0.9577520049188499, 0.4, 5.0, 'intact_multi'),
+    (62, 0.9577520049188499, 0.7, 5.0, 'intact_multi'),
+    (73, 1.0165327048428616, 0.6, 5.0, 'intact_multi'),
+    (86, 1.0692036940575806, 0.6, 5.0, 'intact_multi'),
+    (96, 1.1171412268726133, 0.45, 5.0, 'intact_multi'),
+    (101, 1.1171412268726133, 0.7, 5.0, 'intact_multi'),
+    (124, 1.2023039022357915, 0.55, 5.0, 'intact_multi'),
+    (136, 1.2407009817988, 0.5, 5.0, 'intact_multi'),
+    (137, 1.2407009817988, 0.55, 5.0, 'intact_multi'),
+    (138, 1.2407009817988, 0.6, 5.0, 'intact_multi'),
+    (139, 1.2407009817988, 0.65, 5.0, 'intact_multi'),
+    (146, 0.5758823822969722, 0.35, 7.5, 'intact_multi'),
+    (190, 0.8907059782998111, 0.6, 7.5, 'intact_multi'),
+    (205, 0.9577520049188499, 0.7, 7.5, 'intact_multi'),
+    (220, 1.0165327048428616, 0.8, 7.5, 'intact_multi'),
+    (253, 1.1612839133371415, 0.5, 7.5, 'intact_multi'),
+    (258, 1.1612839133371415, 0.75, 7.5, 'intact_multi'),
+    (271, 1.2023039022357915, 0.75, 7.5, 'intact_multi'),
+    (302, 0.7132662250107106, 0.35, 10.0, 'intact_multi'),
+    (315, 0.8116830365159924, 0.35, 10.0, 'intact_multi'),
+    (362, 1.0165327048428616, 0.75, 10.0, 'intact_multi'),
+    (374, 1.0692036940575806, 0.7, 10.0, 'intact_multi'),
+    (385, 1.1171412268726133, 0.6, 10.0, 'intact_multi'),
+    (446, 0.7132662250107106, 0.4, 12.5, 'intact_multi'),
+    (447, 0.7132662250107106, 0.45, 12.5, 'intact_multi'),
+    (633, 0.9577520049188499, 0.65, 15.0, 'intact_multi'),
+    (647, 1.0165327048428616, 0.7, 15.0, 'intact_multi'),
+    (661, 1.0692036940575806, 0.75, 15.0, 'intact_multi'),
+    (699, 1.2023039022357915, 0.7, 15.0, 'intact_multi'),
+    (748, 0.8116830365159924, 0.55, 17.5, 'intact_multi'),
+    (763, 0.8907059782998111, 0.65, 17.5, 'intact_multi'),
+    (790, 1.0165327048428616, 0.7, 17.5, 'intact_multi'),
+    (804, 1.0692036940575806, 0.75, 17.5, 'intact_multi'),
+    (906, 0.8907059782998111, 0.65, 20.0, 'intact_multi'),
+    (920, 0.9577520049188499, 0.7, 20.0, 'intact_multi'),
+    (1077, 1.0165327048428616, 0.75, 22.5, 'intact_multi'),
+    (53, 0.9577520049188499, 0.25, 5.0, 'near_rupt'),
+    (143, 0.5758823822969722, 0.2, 7.5, 'near_rupt'),
+    (225, 1.0692036940575806, 0.4, 7.5, 'near_rupt'),
+    (357, 1.0165327048428616, 0.5, 10.0, 'near_rupt'),
+    (459, 0.8116830365159924, 0.4, 12.5, 'near_rupt'),
+    (946, 1.0692036940575806, 0.7, 20.0, 'near_rupt'),
+    (974, 1.1612839133371415, 0.8, 20.0, 'near_rupt'),
+    (1034, 0.8116830365159924, 0.55, 22.5, 'near_rupt'),
+    (1307, 0.7132662250107106, 0.55, 27.5, 'near_rupt'),
+    (1336, 0.8907059782998111, 0.7, 27.5, 'near_rupt'),
+    (236, 1.1171412268726133, 0.3, 7.5, 'near_rupt'),
+    (276, 1.2407009817988, 0.35, 7.5, 'near_rupt'),
+    (301, 0.7132662250107106, 0.3, 10.0, 'near_rupt'),
+    (342, 0.9577520049188499, 0.4, 10.0, 'near_rupt'),
+    (356, 1.0165327048428616, 0.45, 10.0, 'near_rupt'),
+    (396, 1.1612839133371415, 0.5, 10.0, 'near_rupt'),
+    (1062, 0.9577520049188499, 0.65, 22.5, 'near_rupt'),
+    (1076, 1.0165327048428616, 0.7, 22.5, 'near_rupt'),
+    (1117, 1.1612839133371415, 0.8, 22.5, 'near_rupt'),
+    (1465, 0.8116830365159924, 0.65, 30.0, 'near_rupt'),
+    (668, 1.1171412268726133, 0.45, 15.0, 'first_rupt'),
+    (679, 1.1612839133371415, 0.35, 15.0, 'first_rupt'),
+    (889, 0.8116830365159924, 0.45, 20.0, 'first_rupt'),
+    (939, 1.0692036940575806, 0.35, 20.0, 'first_rupt'),
+    (955, 1.1171412268726133, 0.5, 20.0, 'first_rupt'),
+    (1086, 1.0692036940575806, 0.55, 22.5, 'first_rupt'),
+    (1107, 1.1612839133371415, 0.3, 22.5, 'first_rupt'),
+    (1134, 1.2407009817988, 0.35, 22.5, 'first_rupt'),
+    (1228, 1.0692036940575806, 0.5, 25.0, 'first_rupt'),
+    (1230, 1.0692036940575806, 0.6, 25.0, 'first_rupt'),
+    (1233, 1.0692036940575806, 0.75, 25.0, 'first_rupt'),
+    (1319, 0.8116830365159924, 0.5, 27.5, 'first_rupt'),
+    (1361, 1.0165327048428616, 0.65, 27.5, 'first_rupt'),
+    (1368, 1.0692036940575806, 0.35, 27.5, 'first_rupt'),
+    (1381, 1.1171412268726133, 0.35, 27.5, 'first_rupt'),
+    (1382, 1.1171412268726133, 0.4, 27.5, 'first_rupt'),
+    (1396, 1.1612839133371415, 0.45, 27.5, 'first_rupt'),
+    (1501, 1.0165327048428616, 0.5, 30.0, 'first_rupt'),
+    (1542, 1.1612839133371415, 0.6, 30.0, 'first_rupt'),
+    (1552, 1.2023039022357915, 0.45, 30.0, 'first_rupt'),
+    (155, 0.5758823822969722, 0.8, 7.5, 'any'),
+    (249, 1.1612839133371415, 0.3, 7.5, 'any'),
+    (348, 0.9577520049188499, 0.7, 10.0, 'any'),
+    (366, 1.0692036940575806, 0.3, 10.0, 'any'),
+    (372, 1.0692036940575806, 0.6, 10.0, 'any'),
+    (462, 0.8116830365159924, 0.55, 12.5, 'any'),
+    (464, 0.8116830365159924, 0.65, 12.5, 'any'),
+    (591, 0.7132662250107106, 0.5, 15.0, 'any'),
+    (655, 1.0692036940575806, 0.45, 15.0, 'any'),
+    (716, 0.5758823822969722, 0.25, 17.5, 'any'),
+    (853, 1.2407009817988, 0.6, 17.5, 'any'),
+    (885, 0.8116830365159924, 0.25, 20.0, 'any'),
+    (915, 0.9577520049188499, 0.45, 20.0, 'any'),
+    (994, 1.2407009817988, 0.5, 20.0, 'any'),
+    (1012, 0.5758823822969722, 0.75, 22.5, 'any'),
+    (1085, 1.0692036940575806, 0.5, 22.5, 'any'),
+    (1293, 0.5758823822969722, 0.5, 27.5, 'any'),
+    (1447, 0.7132662250107106, 0.4, 30.0, 'any'),
+    (1448, 0.7132662250107106, 0.45, 30.0, 'any'),
+    (1504, 1.0165327048428616, 0.65, 30.0, 'any'),
+    # HOLDOUT-END
+)
+
+HOLDOUT = tuple(BenchCase(f"h{k:03d}", "holdout", d_b, d_t, v, f"grid {flat}, {pool}")
+                for k, (flat, d_b, d_t, v, pool) in enumerate(HOLDOUT_ROWS))
+
+
+def holdout_cases() -> tuple[BenchCase, ...]:
+    """The held-out sample (not used to choose any rule or default)."""
+    return HOLDOUT
+
+
 def all_cases() -> tuple[BenchCase, ...]:
     """The whole set: reference, hard, sample, regimes and the two named cases."""
     return REFERENCE + HARD + SAMPLE + REGIMES + NAMED
@@ -295,7 +425,7 @@ def quick_cases() -> tuple[BenchCase, ...]:
 
 
 def by_name() -> dict[str, BenchCase]:
-    return {c.name: c for c in all_cases()}
+    return {c.name: c for c in all_cases() + HOLDOUT}
 
 
 # ----------------------------------------------------------------------------- redraw
@@ -337,9 +467,9 @@ def draw_sample(seed: int = SAMPLE_SEED, size: int = SAMPLE_SIZE):
     return rows, {k: (len(strata[k]), alloc[k]) for k in keys}
 
 
-def draw_regimes(cube: str, seed: int = REGIME_SEED, size: int = REGIME_SIZE):
-    """Rows of the hard regimes from a default-grid cube (see the comment above
-    REGIME_ROWS)."""
+def _grid_pools(cube: str, taken_cases):
+    """From a default-grid cube: the grid, the cube's pools of hard regimes (boolean masks
+    over the flat grid) and the mask of kept cells not in ``taken_cases``."""
     import numpy as np
     import xarray as xr
 
@@ -352,7 +482,7 @@ def draw_regimes(cube: str, seed: int = REGIME_SEED, size: int = REGIME_SIZE):
         shape = ds["status"].shape
     if shape != g.shape:
         raise SystemExit(f"{cube}: not a cube of the default grid")
-    taken = {(c.D_b, c.D_t, c.v_in) for c in REFERENCE + HARD + SAMPLE + NAMED}
+    taken = {(c.D_b, c.D_t, c.v_in) for c in taken_cases}
     kept = np.zeros(g.size, bool)
     kept[g.kept_indices()] = True
     free = np.array([kept[i] and (g.case(i).D_b, g.case(i).D_t, g.case(i).v_in) not in taken
@@ -368,20 +498,46 @@ def draw_regimes(cube: str, seed: int = REGIME_SEED, size: int = REGIME_SIZE):
         "near_rupt_broken": first_b.ravel(),
         "yield_multi": intact & (v["zone"] == 2) & (v["n_contacts"] >= 2),
         "first_rupt": broken & (v["rupture_contact"] == 1),
+        "intact_multi": intact & (v["n_contacts"] >= 2),
     }
-    quota = {"near_rupt_intact": size // 2, "near_rupt_broken": size - size // 2,
-             "yield_multi": size, "first_rupt": size}
+    return g, pools, kept, free
+
+
+def _draw(g, pools, kept, free, quota, seed):
+    """Seeded draw of quota[name] flat indices from each pool in turn, without repeats."""
+    import numpy as np
+
     rng = np.random.default_rng(seed)
     rows = []
-    for name, mask in pools.items():
-        cand = np.flatnonzero(mask & free)
-        pick = rng.choice(cand, size=min(quota[name], len(cand)), replace=False)
+    for name, n in quota.items():
+        cand = np.flatnonzero(pools.get(name, kept) & free)
+        pick = rng.choice(cand, size=min(n, len(cand)), replace=False)
         for flat in sorted(int(f) for f in pick):
             free[flat] = False
             c = g.case(flat)
             rows.append((flat, c.D_b, c.D_t, c.v_in, name.replace("_intact", "").replace(
                 "_broken", "")))
-    return rows, {k: int((m & kept).sum()) for k, m in pools.items()}
+    return rows, {k: int((pools.get(k, kept) & kept).sum()) for k in quota}
+
+
+def draw_regimes(cube: str, seed: int = REGIME_SEED, size: int = REGIME_SIZE):
+    """Rows of the hard regimes from a default-grid cube (see the comment above
+    REGIME_ROWS)."""
+    g, pools, kept, free = _grid_pools(cube, REFERENCE + HARD + SAMPLE + NAMED)
+    quota = {"near_rupt_intact": size // 2, "near_rupt_broken": size - size // 2,
+             "yield_multi": size, "first_rupt": size}
+    return _draw(g, pools, kept, free, quota, seed)
+
+
+def draw_holdout(cube: str, seed: int = HOLDOUT_SEED):
+    """Rows of the held-out sample from a default-grid cube (see the comment above
+    HOLDOUT_ROWS)."""
+    g, pools, kept, free = _grid_pools(cube, all_cases())
+    n = HOLDOUT_QUOTA["near_rupt"]
+    quota = {"intact_multi": HOLDOUT_QUOTA["intact_multi"], "near_rupt_intact": n // 2,
+             "near_rupt_broken": n - n // 2, "first_rupt": HOLDOUT_QUOTA["first_rupt"],
+             "any": HOLDOUT_QUOTA["any"]}
+    return _draw(g, pools, kept, free, quota, seed)
 
 
 def _main() -> int:
@@ -392,7 +548,16 @@ def _main() -> int:
     ap.add_argument("--redraw-regimes", metavar="CUBE", help="redraw the hard regimes from "
                     "a default-grid cube (N = 81, error control off) and print the rows to "
                     "paste between REGIMES-BEGIN and REGIMES-END")
+    ap.add_argument("--redraw-holdout", metavar="CUBE", help="draw the held-out sample from "
+                    "a default-grid cube (N = 81, error control off) and print the rows to "
+                    "paste between HOLDOUT-BEGIN and HOLDOUT-END")
     args = ap.parse_args()
+    if args.redraw_holdout:
+        rows, sizes = draw_holdout(args.redraw_holdout)
+        print("# pools in the grid: " + ", ".join(f"{k} {n}" for k, n in sizes.items()))
+        for flat, d_b, d_t, v, pool in rows:
+            print(f"    ({flat}, {d_b!r}, {d_t!r}, {v!r}, {pool!r}),")
+        return 0
     if args.redraw_regimes:
         rows, sizes = draw_regimes(args.redraw_regimes)
         print("# regime pools in the grid: " + ", ".join(f"{k} {n}" for k, n in sizes.items()))

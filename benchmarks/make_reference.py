@@ -2,6 +2,7 @@
 
     python benchmarks/make_reference.py            # 70 cases, N = 321, 641, 1281  (~2-5 min on 2 idle cores)
     python benchmarks/make_reference.py --quick    # 10 cases, N = 81, 161, 321    (~5 s)
+    python benchmarks/make_reference.py --set holdout   # the 100 held-out cases (~10 min)
 
 Every case of ``cases.all_cases()`` is run at the default options except ``max_R_D = 7``
 (so the hard cases run) and ``dt_safety = 0.5``, at three resolutions N; the finest is the
@@ -256,6 +257,10 @@ def main(argv=None) -> int:
     ap.add_argument("--levels", type=lambda s: tuple(int(x) for x in s.split(",")),
                     help="resolutions N, comma separated, coarse to fine (default "
                          "321,641,1281; quick 81,161,321)")
+    ap.add_argument("--set", choices=("all", "holdout"), default="all",
+                    help="all = the benchmark set (cases.all_cases, benchmarks/reference.nc); "
+                         "holdout = the held-out sample (cases.holdout_cases, "
+                         "benchmarks/holdout_reference.nc)")
     ap.add_argument("--dt-safety", type=float, default=DT_SAFETY)
     ap.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1),
                     help="worker processes (default: %(default)s)")
@@ -265,9 +270,13 @@ def main(argv=None) -> int:
     levels = args.levels or (QUICK_LEVELS if args.quick else FULL_LEVELS)
     if len(levels) < 3 or list(levels) != sorted(levels):
         ap.error("--levels: at least three ascending values")
-    cases = K.quick_cases() if args.quick else K.all_cases()
-    out = Path(args.out) if args.out else \
-        C.HERE / ("reference_quick.nc" if args.quick else "reference.nc")
+    if args.quick and args.set != "all":
+        ap.error("--quick is a subset of the benchmark set: not with --set holdout")
+    name = "reference_quick" if args.quick else \
+        ("reference" if args.set == "all" else "holdout_reference")
+    cases = K.quick_cases() if args.quick else \
+        (K.all_cases() if args.set == "all" else K.holdout_cases())
+    out = Path(args.out) if args.out else C.HERE / f"{name}.nc"
 
     digest0 = C.kernel_digest()
     head = C.machine_block("Benchmark reference: convergence of the benchmark cases")
@@ -289,7 +298,7 @@ def main(argv=None) -> int:
     ds = build_dataset(cases, levels, res, args.dt_safety, {
         "command": "python " + " ".join([sys.argv[0]] + sys.argv[1:]),
         "machine": C.cpu_model(), "wall": wall,
-        "case_set": "quick_cases" if args.quick else "all_cases", "digest": digest0})
+        "case_set": "quick_cases" if args.quick else f"{args.set}_cases", "digest": digest0})
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_suffix(".tmp.nc")
     ds.to_netcdf(tmp)

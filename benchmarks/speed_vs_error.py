@@ -3,6 +3,7 @@
     python benchmarks/speed_vs_error.py                 # 9 settings x 162 cases (~5-10 min on 2 idle cores)
     python benchmarks/speed_vs_error.py --quick         # 4 settings x 10 cases (~10 s)
     python benchmarks/speed_vs_error.py --reference FILE
+    python benchmarks/speed_vs_error.py --set holdout   # the held-out sample (its own reference)
 
 The knob is ``dp_tolerance`` (kernel/refine.py): each tolerance row runs every case with
 error control from the default starting N up to N_max; fixed-N rows (error control off)
@@ -264,6 +265,11 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true",
                     help="4 settings, the 10 quick cases; ..._quick outputs")
+    ap.add_argument("--set", choices=("all", "holdout"), default="all",
+                    help="all = the benchmark set; holdout = the held-out sample of the "
+                         "default grid (cases.HOLDOUT, drawn after the defaults were chosen; "
+                         "reference benchmarks/holdout_reference.nc), outputs "
+                         "..._holdout")
     ap.add_argument("--reference", type=Path,
                     help="reference file (default benchmarks/reference.nc; quick: "
                          "benchmarks/reference_quick.nc)")
@@ -273,17 +279,20 @@ def main(argv=None) -> int:
                     "docs/figures/speed_vs_error.png; quick: benchmarks/results/"
                     "speed_vs_error_quick.png)")
     args = ap.parse_args(argv)
+    if args.quick and args.set != "all":
+        ap.error("--quick is a subset of the benchmark set: not with --set holdout")
     ref_path = args.reference or C.HERE / ("reference_quick.nc" if args.quick else
-                                           "reference.nc")
+                                           "reference.nc" if args.set == "all" else
+                                           "holdout_reference.nc")
     if not ref_path.exists():
         raise SystemExit(f"{ref_path} not found: run benchmarks/make_reference.py"
                          + (" --quick" if args.quick else "") + " first")
-    suffix = "_quick" if args.quick else ""
-    fig_path = args.figure or (C.RESULTS / f"speed_vs_error{suffix}.png" if args.quick
+    suffix = "_quick" if args.quick else ("" if args.set == "all" else "_holdout")
+    fig_path = args.figure or (C.RESULTS / f"speed_vs_error{suffix}.png" if suffix
                                else C.ROOT / "docs" / "figures" / "speed_vs_error.png")
 
     refs, rattrs = load_reference(ref_path)
-    grid_kinds = {"sample", "regime", "named"}
+    grid_kinds = {"sample", "regime", "named", "holdout"}
     grid = [r for r in refs if r["bc"].kind in grid_kinds]
     fixed = [r for r in refs if r["bc"].kind not in grid_kinds]
     from kernel import ModelParams, warm_up
@@ -303,7 +312,9 @@ def main(argv=None) -> int:
                 "changed, else rerun make_reference.py)"),
              f"- reference not converged (own error > 1e-4 or outcome changing over its "
              f"levels): {len(unconv)} case(s)" + (f": {', '.join(unconv)}" if unconv else ""),
-             f"- cases: {len(grid)} grid cases (sample + hard regimes + named: "
+             f"- cases: {len(grid)} grid cases ("
+             + ("sample + hard regimes + named" if args.set == "all" else "held out")
+             + ": "
              f"{sum(regime(r) == 'intact' for r in grid)} intact, "
              f"{sum(regime(r) == 'first_rupt' for r in grid)} first-contact ruptures, "
              f"{sum(regime(r) == 'other_rupt' for r in grid)} other ruptures in the "
@@ -332,7 +343,9 @@ def main(argv=None) -> int:
     elapsed = time.perf_counter() - t0
 
     n_conv = sum(r["ref_converged"] for r in grid)
-    out = ["## Grid cases (the rebuilt sample) with a converged reference: time and error "
+    what = "the rebuilt sample" if args.set == "all" else \
+        "the held-out sample, drawn after the defaults were chosen"
+    out = [f"## Grid cases ({what}) with a converged reference: time and error "
            "per setting", "",
            f"{n_conv} of the {len(grid)} grid cases.  Errors against the reference's dp_norm_ref; intact: relative, "
            "ruptures: absolute (dp_norm units); targets (issue 11): intact p99 <= 0.1 %, "
@@ -357,7 +370,7 @@ def main(argv=None) -> int:
             "reference or not)", ""]
     prow = []
     for part in ("sample", "near_rupt", "yield_multi", "first_rupt", "named", "hard",
-                 "reference"):
+                 "reference", "intact_multi", "any"):
         sel = [r for r in dflt_rows if not r["failed"] and _part(r["ref"]["bc"]) == part]
         if not sel:
             continue
@@ -433,7 +446,7 @@ def main(argv=None) -> int:
 
 
 def _part(bc) -> str:
-    if bc.kind == "regime":
+    if bc.kind in ("regime", "holdout"):
         return bc.note.split(", ")[-1]
     return bc.kind
 
