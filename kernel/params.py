@@ -16,7 +16,8 @@ from typing import Any, Mapping
 
 DP_TOLERANCE_DEFAULT = 4e-3   # see README 'Speed and accuracy': measured to meet the targets
 N_MAX_DEFAULT = 641
-N_MULTI_DEFAULT = 161
+N_MULTI_DEFAULT = 321          # 161 until the held-out check (README 'Speed and accuracy'): at
+#                               161 yielded multi-contact impacts still move by 2e-3 a level
 N_DEFAULT = 81                # commit 605acad's N: the single run of dp_tolerance=off
 
 
@@ -79,7 +80,8 @@ class ModelParams:
     N_multi: int = _opt(N_MULTI_DEFAULT, "1", "error control: least N at which the estimate "
                         "of a case with two or more contacts is accepted (below it their "
                         "later contacts are not yet in the asymptotic range: levels can agree "
-                        "by accident; benchmarks/results/speed_vs_error.md); 0 = no such rule")
+                        "by accident, and at 161 yielded ones still swing by 2e-3 from level to level: "
+                        "benchmarks/results/speed_vs_error_holdout.md); 0 = no such rule")
     symmetry: str = _opt(
         "auto", "", "auto = the symmetric half chain when the scene is symmetric (centred "
         "hit; both supports are always equal), else the full chain (recorded resolved, as "
