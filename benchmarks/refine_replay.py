@@ -12,15 +12,16 @@ known (runs it needs and the store lacks are made and added).
 The store is tied to the kernel's sources (their digest): after a kernel change it is
 refused and must be removed (the runs are then made again, ~3-5 min on 2 cores).
 
-Reports, for the default 1386-case grid, at the default options and under the rule before
-branch h12 (dp_tolerance 2e-3, no e_prev from a quarter of another outcome):
+Reports, for the default 1386-case grid, at the default options and under the default
+before it (N_multi 161):
 
 * per case, the estimate's terms at every level it passed through, and why it was not
   accepted there: ``e_pair`` (SAFETY x |d(N) - d(N/2)| / 3), ``e_prev`` (the quarter pair
   carried down), ``MULTI_FLOOR``, ``FLOOR``, an outcome change, ``MIN_STEPS`` or ``N_multi``
   (counts per trigger and level);
 * the cost of the rule: the loops' node-steps (N x steps, summed over the runs a case made:
-  a noise-free measure of the kernel work) and the recorded time of the runs (each
+  a noise-free measure of the kernel work; runs error control cuts once the block has
+  left count the steps they made) and the recorded time of the runs (each
   ``simulate_once`` call, Python around the loop included), against one run per case at
   N = 81 (error control off, the sweep of commit 605acad);
 
@@ -59,20 +60,21 @@ class Stored:
     seconds: float      # whole simulate_once call [s]
 
 
-def _key(case, N: int) -> tuple:
-    return (case.D_b, case.D_t, case.v_in, int(N))
+def _key(case, N: int, cut_at: int = 0) -> tuple:
+    return (case.D_b, case.D_t, case.v_in, int(N), int(cut_at))
 
 
 def _one(args):
     from kernel.run import simulate_once
-    case, params = args
+    case, params, cut_at = args
     t = time.perf_counter()
-    r = simulate_once(case, params)
-    return _key(case, params.N), Stored(r, time.perf_counter() - t)
+    r = simulate_once(case, params, cut_at=cut_at)
+    return _key(case, params.N, cut_at), Stored(r, time.perf_counter() - t)
 
 
 class Store:
-    """Single runs keyed on (D_b, D_t, v_in, N), all with the same base options."""
+    """Single runs keyed on (D_b, D_t, v_in, N, cut_at), all with the same base options
+    (cut_at: ``simulate_once``'s, the runs error control ends once the block has left)."""
 
     def __init__(self, path: Path, base):
         self.path, self.base = path, base
@@ -100,10 +102,10 @@ class Store:
             os.replace(tmp, self.path)
             self.dirty = False
 
-    def fill(self, cases, levels, procs: int) -> None:
+    def fill(self, cases, levels, procs: int, cut_at: int = 0) -> None:
         """Make the runs of ``cases`` x ``levels`` the store lacks, on ``procs`` processes."""
-        todo = [(c, self.base.replace(N=N, dp_tolerance=0.0)) for c in cases for N in levels
-                if _key(c, N) not in self.runs]
+        todo = [(c, self.base.replace(N=N, dp_tolerance=0.0), cut_at) for c in cases
+                for N in levels if _key(c, N, cut_at) not in self.runs]
         if not todo:
             return
         print(f"  making {len(todo)} runs", file=sys.stderr, flush=True)
@@ -116,19 +118,19 @@ class Store:
         self.dirty = True
         self.save()
 
-    def run_once(self, case, params, rule, series_dt):
-        s = self.runs.get(_key(case, params.N))
+    def run_once(self, case, params, rule, series_dt, cut_at=0):
+        s = self.runs.get(_key(case, params.N, cut_at))
         if s is None:
-            raise Missing(case, params.N)
+            raise Missing(case, params.N, cut_at)
         return s.result
 
 
 class Missing(Exception):
     """A run the store lacks (made in parallel, then the replay is repeated)."""
 
-    def __init__(self, case, N: int):
-        super().__init__(f"{case} at N = {N}")
-        self.case, self.N = case, N
+    def __init__(self, case, N: int, cut_at: int = 0):
+        super().__init__(f"{case} at N = {N}" + (f", cut at {cut_at} contacts" if cut_at else ""))
+        self.case, self.N, self.cut_at = case, N, cut_at
 
 
 def replay_all(cases, params, store: Store, procs: int) -> list:
@@ -139,11 +141,11 @@ def replay_all(cases, params, store: Store, procs: int) -> list:
             try:
                 out.append(replay(c, params, store))
             except Missing as m:
-                missing[m.N].append(m.case)
+                missing[(m.N, m.cut_at)].append(m.case)
         if not missing:
             return out
-        for N, cs in missing.items():
-            store.fill(cs, (N,), procs)
+        for (N, cut_at), cs in missing.items():
+            store.fill(cs, (N,), procs, cut_at)
 
 
 # ----------------------------------------------------------------------------- replay
@@ -192,14 +194,15 @@ def reasons(fine, est: float, t: dict, params) -> tuple:
 def replay(case, params, store: Store) -> Replay:
     from kernel import GroupRule
     from kernel import refine as R
-    made = []
+    made, cuts = [], {}
 
-    def run_once(c, p, rule, series_dt):
+    def run_once(c, p, rule, series_dt, cut_at=0):
         made.append(p.N)
-        return store.run_once(c, p, rule, series_dt)
+        cuts[p.N] = cut_at
+        return store.run_once(c, p, rule, series_dt, cut_at)
 
     res = R.controlled(case, params, GroupRule(), 0.0, run_once)
-    got = {N: store.runs[_key(case, N)] for N in made}
+    got = {N: store.runs[_key(case, N, cuts[N])] for N in made}
     trail = []
     # the levels the case passed through: each fine run with its two companions
     fines = [N for N in made if N >= params.N]
@@ -269,7 +272,7 @@ def bench_summary(store: Store, params) -> tuple[str, dict]:
                                      and r["ref"]["ref_converged"]],
              "grid, ref not converged": [r for r in rows if r["ref"]["bc"].kind in kinds
                                          and not r["ref"]["ref_converged"]],
-             "all 162": rows}
+             "all": rows}
     head = ["part", "cases", "node-steps", "intact p99 rel", "first-rupt p99 abs",
             "agree", "coverage", "max true/est", "final N", "targets"]
     table = []
@@ -299,6 +302,7 @@ class Rule:
 
 RULES = (
     Rule("default (as committed)"),
+    Rule("N_multi 161 (the default until the held-out check)", params=(("N_multi", 161),)),
     Rule("before: dp_tolerance 2e-3, no e_prev where the quarter's outcome differs",
          params=(("dp_tolerance", 2e-3),), quarter_same_outcome=True),
     Rule("no e_prev where the quarter's outcome differs", quarter_same_outcome=True),
@@ -392,18 +396,16 @@ def class_cost(cases, reps, store: Store) -> str:
                        "node-steps / (one run at 81, all cases)"], rows)
 
 
-def floor_line(cases, store: Store) -> str:
+def floor_line(cases, store: Store, procs: int) -> str:
     """The least any rule of this structure can cost: every case accepted at its first
-    admissible level (runs 21, 41, 81; 161 too where the 81 run has two or more contacts)."""
+    admissible level (any estimate accepted; MIN_STEPS and N_multi still hold), replayed."""
+    from kernel import ModelParams
+    p = ModelParams().replace(dp_tolerance=1e9)
     ns_off = sum(81 * store.runs[_key(c, 81)].result.steps for c in cases)
-    store.fill([c for c in cases if store.runs[_key(c, 81)].result.n_contacts >= 2], (161,), 2)
-    ns = 0.0
-    for c in cases:
-        ns += sum(N * store.runs[_key(c, N)].result.steps for N in (21, 41, 81))
-        if store.runs[_key(c, 81)].result.n_contacts >= 2:
-            ns += 161 * store.runs[_key(c, 161)].result.steps
-    return (f"Least cost of any rule with these companions and N_multi = 161 (every case "
-            f"accepted at its first admissible level): {ns / ns_off:.2f} x one run at N = 81.")
+    ns = sum(rp.node_steps for rp in replay_all(cases, p, store, procs))
+    return (f"Least cost of any rule with these companions and N_multi = {p.N_multi} (every "
+            f"case accepted at its first admissible level): {ns / ns_off:.2f} x one run at "
+            "N = 81.")
 
 
 def verdict(s: dict) -> str:
@@ -445,9 +447,9 @@ def variants_table(rules, cases, store: Store, procs: int) -> str:
                      S.pct_s(fc["intact_p99"]), C.fmt(fc["first_p99"], ".2e"),
                      S.pct_s(fc["within"]), C.fmt(fc["ratio_max"], ".2f")])
     return C.md_table(["rule", "grid node-steps (x off, N=81)", "grid final N", "grid not met",
-                       "124: intact p99 rel", "124: first-rupt p99 abs", "124: agree",
-                       "124: coverage", "124: max true/est", "124: targets and honesty",
-                       "162: coverage", "162: max true/est", "162: agree",
+                       "conv.: intact p99 rel", "conv.: first-rupt p99 abs", "conv.: agree",
+                       "conv.: coverage", "conv.: max true/est", "conv.: targets and honesty",
+                       "all: coverage", "all: max true/est", "all: agree",
                        "grid vs 2N: intact p99 rel", "grid vs 2N: first-rupt p99 abs",
                        "grid vs 2N: within est", "grid vs 2N: max diff/est"], rows)
 
@@ -470,7 +472,7 @@ def main(argv=None) -> int:
     cases = grid_cases()
     store.fill(cases, (21, 41, 81), args.procs)
     out = []
-    for rule in (RULES[0], RULES[1]):       # the default, and the rule before branch h12
+    for rule in (RULES[0], RULES[1]):       # the default, and the one before it
         with applied(rule):
             p = params.replace(**dict(rule.params))
             reps_rule = replay_all(cases, p, store, args.procs)
@@ -483,7 +485,7 @@ def main(argv=None) -> int:
                 class_cost(cases, reps_rule, store), ""]
         if rule is RULES[0]:
             reps = reps_rule
-    out += [floor_line(cases, store)]
+    out += [floor_line(cases, store, args.procs)]
     if args.csv:
         with args.csv.open("w") as f:
             f.write("D_b,D_t,v_in,n_contacts,final_N,N,e_pair,e_prev,outcome,estimate,why\n")
@@ -498,10 +500,10 @@ def main(argv=None) -> int:
         out += ["", "## Rules replayed: grid cost, benchmark accuracy and honesty, grid "
                 "self-consistency", "",
                 "Grid node-steps: the loops' work over the 1386 cases against one run per "
-                "case at N = 81.  124: the grid cases of the benchmark set with a converged "
-                "reference (speed_vs_error.py's targets: intact p99 <= 0.1 %, first-contact "
+                "case at N = 81.  Converged: the grid cases of the benchmark set with a "
+                "converged reference (speed_vs_error.py's targets: intact p99 <= 0.1 %, first-contact "
                 "ruptures p99 <= 0.002, status/group/zone identical, and the estimator: "
-                "coverage >= 95 %, true/estimate <= 3); 162: the whole set, references "
+                "coverage >= 95 %, true/estimate <= 3); all: the whole set, references "
                 "converged or not (coverage allows for the reference's own error).  Grid "
                 "vs 2N: every grid case's reported dp_norm against a run at twice its "
                 "segments (no reference exists on the grid: about 3/4 of the error where "
