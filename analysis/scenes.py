@@ -172,18 +172,23 @@ def accuracy_results(outdir: Path) -> list[dict]:
         if s.kind == "ec":
             a = _open(outdir, s.name)
             out.append({"scene": s, "cmp": compare.analyse(a, _open(outdir, s.of)),
-                        "dp_tolerance": a.option("dp_tolerance")})
+                        "dp_tolerance": a.option("dp_tolerance"),
+                        "N_multi": a.option("N_multi")})
     return out
 
 
 def _tolerance_words(acc: list[dict]) -> str:
-    """'dp_tolerance T, the default' (or the default it then had, and today's)."""
-    default = ModelParams().dp_tolerance
-    tols = sorted({float(r["dp_tolerance"]) for r in acc})
-    text = "dp_tolerance " + ", ".join(f"{t:g}" for t in tols)
-    if tols == [float(default)]:
-        return text + ", the default"
-    return text + f", the default when these cubes were made; it is {float(default):g} now"
+    """'dp_tolerance T, N_multi M, the defaults' (or the values the cubes were made with,
+    and today's defaults)."""
+    d = ModelParams()
+    made = sorted({(float(r["dp_tolerance"]), None if r.get("N_multi") is None else
+                    int(r["N_multi"])) for r in acc}, key=str)
+    text = "; ".join(f"dp_tolerance {t:g}, N_multi " + ("not recorded" if m is None else
+                                                         f"{m}") for t, m in made)
+    if made == [(float(d.dp_tolerance), int(d.N_multi))]:
+        return text + ", the defaults"
+    return text + (f", the defaults when these cubes were made; they are {d.dp_tolerance:g} "
+                   f"and {d.N_multi} now")
 
 
 def total_shares(cmp: dict, side: str) -> dict:

@@ -1,8 +1,8 @@
 """Converged reference of every benchmark case: benchmarks/reference.nc.
 
-    python benchmarks/make_reference.py            # 70 cases, N = 321, 641, 1281  (~2-5 min on 2 idle cores)
+    python benchmarks/make_reference.py            # 162 cases, N = 641, 1281, 2561  (~7 min on 2 idle cores)
     python benchmarks/make_reference.py --quick    # 10 cases, N = 81, 161, 321    (~5 s)
-    python benchmarks/make_reference.py --set holdout   # the 100 held-out cases (~10 min)
+    python benchmarks/make_reference.py --set holdout   # the 100 held-out cases (~5 min)
 
 Every case of ``cases.all_cases()`` is run at the default options except ``max_R_D = 7``
 (so the hard cases run) and ``dt_safety = 0.5``, at three resolutions N; the finest is the
@@ -33,7 +33,7 @@ import numpy as np  # noqa: E402
 import _common as C  # noqa: E402
 import cases as K  # noqa: E402
 
-FULL_LEVELS = (321, 641, 1281)
+FULL_LEVELS = (641, 1281, 2561)
 QUICK_LEVELS = (81, 161, 321)
 DT_SAFETY = 0.5
 QUANTITIES = ("dp_norm", "t_c", "F_max", "M_max")
@@ -256,7 +256,7 @@ def main(argv=None) -> int:
                     help="10 cases, N = 81, 161, 321, written to reference_quick.nc")
     ap.add_argument("--levels", type=lambda s: tuple(int(x) for x in s.split(",")),
                     help="resolutions N, comma separated, coarse to fine (default "
-                         "321,641,1281; quick 81,161,321)")
+                         "641,1281,2561; quick 81,161,321)")
     ap.add_argument("--set", choices=("all", "holdout"), default="all",
                     help="all = the benchmark set (cases.all_cases, benchmarks/reference.nc); "
                          "holdout = the held-out sample (cases.holdout_cases, "

@@ -14,7 +14,8 @@ from dataclasses import dataclass, field
 from typing import Any, Mapping
 
 
-DP_TOLERANCE_DEFAULT = 4e-3   # see README 'Speed and accuracy': measured to meet the targets
+DP_TOLERANCE_DEFAULT = 2e-3   # see README 'Speed and accuracy': the largest tolerance meeting
+#                               the targets on both samples and, against runs at 2N, the grid
 N_MAX_DEFAULT = 641
 N_MULTI_DEFAULT = 321          # 161 until the held-out check (README 'Speed and accuracy'): at
 #                               161 yielded multi-contact impacts still move by 2e-3 a level

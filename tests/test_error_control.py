@@ -204,7 +204,7 @@ def _reference_sample(n_per_part: int = 5):
 def test_the_estimate_is_honest_against_the_converged_reference():
     """Issue 11: the true error is at most the estimate for >= 95 % of the cases and never
     more than 3x it.  The true error is known to within the reference's own error estimate
-    (N = 321, 641, 1281 extrapolated), which is allowed for."""
+    (N = 641, 1281, 2561 extrapolated), which is allowed for."""
     cases = _reference_sample()
     assert len(cases) >= 20
     ratios = []
@@ -216,3 +216,29 @@ def test_the_estimate_is_honest_against_the_converged_reference():
     covered = sum(q <= 1.0 for q, _ in ratios) / len(ratios)
     assert covered >= 0.95, sorted(ratios)[-3:]
     assert max(ratios)[0] <= 3.0, max(ratios)
+
+
+# held-out cases (benchmarks/cases.py HOLDOUT) that N_multi = 161 accepted at N = 161 with
+# an intact error above the 0.1 % target (0.14 % and 0.11 %): the reason N_multi is 321
+HOLDOUT_MISSED_AT_161 = ("h034", "h038")
+
+
+@pytest.mark.slow
+def test_the_default_meets_the_intact_target_where_n_multi_161_did_not():
+    """Against the held-out sample's converged reference (N = 641, 1281, 2561), the default
+    brings both cases within 0.1 % (less the reference's own error), and N_multi = 161
+    does not: the test tells the two defaults apart."""
+    import xarray as xr
+    with xr.open_dataset(ROOT / "benchmarks" / "holdout_reference.nc") as ds:
+        ds = ds.load()
+    names = [str(n) for n in ds["name"].values]
+    for name in HOLDOUT_MISSED_AT_161:
+        k = names.index(name)
+        assert bool(ds["ref_converged"].values[k]) and str(ds["status"].values[k]) == "ok"
+        case = Case(float(ds["D_b"][k]), float(ds["D_t"][k]), float(ds["v_in"][k]))
+        ref, ref_err = float(ds["dp_norm_ref"][k]), float(ds["dp_norm_ref_error"][k])
+        now = simulate(case, ModelParams(max_R_D=7.0))
+        before = simulate(case, ModelParams(max_R_D=7.0, N_multi=161))
+        assert now.N >= 321 and before.N == 161, name
+        assert abs(now.dp_norm - ref) + ref_err <= 1e-3 * ref, name
+        assert abs(before.dp_norm - ref) - ref_err > 1e-3 * ref, name
