@@ -145,8 +145,14 @@ SAMPLE_ROWS: tuple[tuple[int, float, float, float, str], ...] = (
     # SAMPLE-END
 )
 
-SAMPLE = tuple(BenchCase(f"s{k:02d}", "sample", d_b, d_t, v, f"grid {flat}, {label}")
-               for k, (flat, d_b, d_t, v, label) in enumerate(SAMPLE_ROWS))
+def _from_rows(rows, kind: str, name) -> tuple[BenchCase, ...]:
+    """Cases from (flat index, D_b, D_t, v_in, label) rows of the default grid;
+    ``name(k, label)`` names the k-th."""
+    return tuple(BenchCase(name(k, label), kind, d_b, d_t, v, f"grid {flat}, {label}")
+                 for k, (flat, d_b, d_t, v, label) in enumerate(rows))
+
+
+SAMPLE = _from_rows(SAMPLE_ROWS, "sample", lambda k, _: f"s{k:02d}")
 
 
 # --- the hard regimes of the default grid, on purpose --------------------------------
@@ -257,9 +263,7 @@ REGIME_ROWS: tuple[tuple[int, float, float, float, str], ...] = (
     # REGIMES-END
 )
 
-REGIMES = tuple(BenchCase(f"{regime[:2]}{k:02d}", "regime", d_b, d_t, v, f"grid {flat}, "
-                          f"{regime}") for k, (flat, d_b, d_t, v, regime) in
-                enumerate(REGIME_ROWS))
+REGIMES = _from_rows(REGIME_ROWS, "regime", lambda k, regime: f"{regime[:2]}{k:02d}")
 
 # the two cases the issue names (converged dp_norm 1.3481 and 0.462 in an independent check)
 NAMED = (
@@ -391,8 +395,7 @@ HOLDOUT_ROWS: tuple[tuple[int, float, float, float, str], ...] = (
     # HOLDOUT-END
 )
 
-HOLDOUT = tuple(BenchCase(f"h{k:03d}", "holdout", d_b, d_t, v, f"grid {flat}, {pool}")
-                for k, (flat, d_b, d_t, v, pool) in enumerate(HOLDOUT_ROWS))
+HOLDOUT = _from_rows(HOLDOUT_ROWS, "holdout", lambda k, _: f"h{k:03d}")
 
 
 def holdout_cases() -> tuple[BenchCase, ...]:
