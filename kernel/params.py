@@ -107,6 +107,12 @@ class ModelParams:
     settle_periods: float = _opt(
         1.0, "1", "after the last contact, keep following the free stem until no new maximum "
         "of |M| or w_mid has appeared for this many fundamental periods")
+    free_stem: str = _opt(
+        "settle", "", "once the block has left for good: settle = follow the free stem until "
+        "it settles (settle_periods), so M_max, w_mid_max and the zone cover its free "
+        "vibration too; escape = end the run then, as MODEL.md section 6 reads (those outputs "
+        "cover the impact only; on the default grid they are the same: README)",
+        ("settle", "escape"))
     residual_limit: float = _opt(
         1e-2, "1", "energy-balance residual (fraction of the impact energy) beyond which the "
         "case is declared 'unstable'")

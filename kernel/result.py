@@ -184,12 +184,15 @@ def build_result(case: Case, p: ModelParams, rule: GroupRule, out: np.ndarray,
                       contacts=stored,
                       values=values, rupture_contact=rupt_contact,
                       steps=int(out[Y.O_STEPS]), series=series, N=p.N,
-                      cut=int(out[Y.O_CUT]))
+                      cut=int(out[Y.O_CUT]) if p.free_stem == "settle" else 0)
 
 
 def _message(status: str, v: dict[str, float], out: np.ndarray, n_c: int, rupt_contact: int,
              p: ModelParams) -> str:
     if status == "ok":
+        if out[Y.O_CUT] and p.free_stem == "escape":
+            return f"block left for good after {n_c} contact(s); run ended then " \
+                   f"(free_stem = escape: M_max, w_mid_max, zone over the impact only)"
         if out[Y.O_CUT]:
             return f"block left for good after {n_c} contact(s); run ended then, before " \
                    f"the free stem settled (M_max, w_mid_max, zone: up to t_end only)"

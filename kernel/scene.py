@@ -284,6 +284,7 @@ def build_scene(case: Case, p: ModelParams, series_dt: float = 0.0, cut_at: int 
     sc[Y.IN_KSUP] = p.k_support
     sc[Y.IN_CSUP] = p.c_support
     sc[Y.IN_SSUP] = p.s_support
-    sc[Y.IN_CUT] = cut_at
+    # free_stem = escape: every run ends once the block has left for good
+    sc[Y.IN_CUT] = max(cut_at, 1) if p.free_stem == "escape" else cut_at
     return Scene(stem=stem, sc=sc, dt=dt, n_steps=n_steps, m_b=m_b, k_c=k_c,
                  E_in=0.5 * m_b * case.v_in ** 2, omega_max=omega)

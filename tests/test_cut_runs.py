@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from kernel import Case, ModelParams, refine
+from kernel import Case, GroupRule, ModelParams, refine
 from kernel.result import SCALARS
 from kernel.run import simulate_once
 
@@ -108,3 +108,32 @@ def test_error_control_with_cut_runs_decides_as_with_whole_runs(case):
     assert da == db
     if a.status == "ok":
         assert steps["cut"] < steps["whole"]
+
+
+# ---------------------------------------------------------------- free_stem = escape
+def test_free_stem_escape_ends_the_run_when_the_block_has_left():
+    """Every run then ends as a cut one would, and is a whole run of its own rule (not
+    cut: error control compares its zone); on a centred impact on pinned supports nothing
+    but the stop time differs (as on the whole default grid: README)."""
+    case = Case(0.5759, 0.20, 5.0)                     # three contacts, yielded
+    a, b = simulate_once(case, P), simulate_once(case, P.replace(free_stem="escape"))
+    assert b.cut == 0 and b.steps < a.steps and "free_stem = escape" in b.message
+    for name, _, _ in SCALARS:
+        if name not in ("t_end", "wall_time"):
+            assert a.values[name] == b.values[name] or \
+                (np.isnan(a.values[name]) and np.isnan(b.values[name])), name
+    ca = refine.controlled(case, ModelParams(), GroupRule(), 0.0, simulate_once)
+    cb = refine.controlled(case, ModelParams(free_stem="escape"), GroupRule(), 0.0,
+                           simulate_once)
+    assert (cb.N, cb.dp_norm, cb.dp_norm_error, cb.zone) == (ca.N, ca.dp_norm,
+                                                             ca.dp_norm_error, ca.zone)
+
+
+def test_free_stem_escape_misses_what_the_free_stem_does_afterwards():
+    """On soft springs the stem goes on moving after the block has left: its largest
+    deflection comes later, which only free_stem = settle sees (why it is the default)."""
+    case = Case(0.5758823822969722, 0.65, 5.0)
+    p = P.replace(supports="spring", k_support=1e6, c_support=6900.0)
+    a, b = simulate_once(case, p), simulate_once(case, p.replace(free_stem="escape"))
+    assert a.status == b.status == "ok" and a.dp_norm == b.dp_norm
+    assert b.w_mid_max < 0.7 * a.w_mid_max
