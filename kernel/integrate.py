@@ -37,6 +37,11 @@ Stop rule, checked every CHECK_EVERY steps while the block is free:
       t_max, where (1) alone decides, and the outputs are those of [0, t_max].
 The test suite checks the rule by rerunning cases with the early stop off (to t_max):
 no output may change.
+
+Cut (IN_CUT >= 1, once the block has had that many contacts): the run ends as soon as (1)
+holds, without waiting for (2).  Error control's runs that are never reported need only
+what is final then (dp_norm, the contacts: tests/test_cut_runs.py), and free_stem = escape
+ends every run so (M_max and w_mid_max then cover the impact only); O_CUT says it happened.
 """
 import math
 
@@ -576,8 +581,8 @@ def integrate(conn, node, sc, contacts, series, out):
         if (not in_contact) and n_c > 0 and vb_sync <= 0.0 and \
                 (n % CHECK_EVERY == 0 or n == n_steps):
             settled = t - max(t_peak, t_last_end) >= settle
-            # a run that is never reported needs only what is final once the block has
-            # left for good (dp_norm, the contacts): it may end then, unsettled
+            # a cut run (see the module docstring) ends once the block has left for good,
+            # unsettled
             cut_now = early and 0 < cut_at <= n_c and not settled
             holds = False
             if (settled or n == n_steps or cut_now) and supp_kind == KIND_CABLE:
