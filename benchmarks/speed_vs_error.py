@@ -107,6 +107,7 @@ def load_reference(path: Path):
             "ref_error": float(ds["dp_norm_ref_error"].values[k]),
             "ref_converged": bool(ds["ref_converged"].values[k]),
             "M_max": float(ds["M_max"].values[k]), "M_Rupt": float(ds["M_Rupt"].values[k]),
+            "w_mid_max": float(ds["w_mid_max"].values[k]),
         })
     return rows, dict(ds.attrs)
 
@@ -152,6 +153,9 @@ def row(ref, r, t: float, n: int) -> dict:
             "status": r.status, "group": r.group or "", "zone": int(r.zone), "dp_norm": dp,
             "est": float(r.dp_norm_error), "converged": int(r.dp_converged), "abs": true,
             "rel": true / abs(ref["dp_norm"]) if ref["dp_norm"] else float("nan"),
+            # the free stem's outputs, against the reference run's own (its finest level)
+            "M_rel": abs(r.values["M_max"] - ref["M_max"]) / ref["M_max"],
+            "w_rel": abs(r.values["w_mid_max"] - ref["w_mid_max"]) / abs(ref["w_mid_max"]),
             "agree": (r.status, r.group or "", int(r.zone)) == (ref["status"], ref["group"],
                                                               ref["zone"])}
 
@@ -169,6 +173,8 @@ def summarize(rows) -> dict:
     s = {"n": n, "failed": n - len(ok),
          "intact_p99": C.pct(intact, 99), "intact_max": max(intact, default=float("nan")),
          "intact_med": C.med(intact), "n_intact": len(intact),
+         "M_p99": C.pct([r["M_rel"] for r in ok if regime(r["ref"]) == "intact"], 99),
+         "w_p99": C.pct([r["w_rel"] for r in ok if regime(r["ref"]) == "intact"], 99),
          "first_p99": C.pct(first, 99), "first_max": max(first, default=float("nan")),
          "n_first": len(first), "other_p99": C.pct(other, 99), "n_other": len(other),
          "agree": sum(r["agree"] for r in ok), "total": sum(r["time"] for r in ok),
@@ -242,7 +248,8 @@ def main_table(results, key: str) -> str:
     head = ["setting", "ms/case", "x off N=81", "intact p99 rel", "intact max rel",
             "first-contact rupture p99 abs", "... max abs", "other ruptures p99 abs",
             "status/group/zone agree", "estimate coverage", "max true/estimate",
-            "final N (cases)", "tolerance not met", "targets"]
+            "final N (cases)", "tolerance not met", "intact M_max p99 rel",
+            "intact w_mid_max p99 rel", "targets"]
     base = next((s[key]["per_case"] for st, s in results if "605acad" in st.label),
                 float("nan"))
     rows = []
@@ -256,7 +263,7 @@ def main_table(results, key: str) -> str:
                      C.fmt(s["other_p99"], ".2e"), f"{s['agree']}/{s['n']}",
                      pct_s(s["coverage"]) if ctl else "-",
                      C.fmt(s["ratio_max"], ".2f") if ctl else "-", n_dist(s["N"]),
-                     str(s["not_met"]) if ctl else "-",
+                     str(s["not_met"]) if ctl else "-", pct_s(s["M_p99"]), pct_s(s["w_p99"]),
                      "pass" if s["pass"] else "**fail**"])
     return C.md_table(head, rows)
 

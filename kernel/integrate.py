@@ -18,7 +18,14 @@ keeps the floating-point operations of the loop in the same order
 (tests/kernel/test_loop_bitwise.py holds the outputs to the last bit).
 
 A new per-step law belongs in the phase it changes; a new scalar input in
-``layout.LoopInputs`` (written by scene.py), read here as ``inp.<name>``.
+``layout.LoopInputs`` (written by scene.py), read here as ``inp.<name>``; a new running
+scalar in ``layout.Carry`` (its rest value in ``rest``).
+
+A run starts from a running state (``layout.Carry`` and the arrays): a fresh one from rest
+(``integrate``).  A run cut at the escape hands its state on after the step's drift
+(``integrate_handing_on``), and another run may go on from a state (``integrate_from``): the
+free stem on a coarser chain (free_stem.py).  Handed on to the same chain, the two runs
+give the uncut run's outputs bit for bit (tests/kernel/test_free_stem.py).
 """
 import math
 
@@ -59,6 +66,16 @@ def write_series_row(row, t, scale, F, alpha, y_b, vb, w_load, v_load, m_conn, W
     row[Y.S_W_SUPP] = scale * W_supp
 
 
+@phase_njit
+def rest(v_in):
+    """The running state of a fresh run: the stem at rest, the block arriving at ``v_in``
+    [m/s] (v_{-1/2}; F = 0 at t = 0), nothing counted yet."""
+    e0 = no_energies()
+    return Y.Carry(0.0, 0, 0.0, v_in, v_in, v_in, 0.0, 0.0, 0.0, False, 0.0, 0.0, 0.0, 0.0,
+                   0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+                   0.0, math.nan, 0.0, 0.0, math.nan, math.inf, math.nan, e0, e0)
+
+
 @kernel_njit
 def integrate(conn, node, inp, contacts, series, out):
     """Simulate one impact.
@@ -69,19 +86,42 @@ def integrate(conn, node, inp, contacts, series, out):
     the number of series rows written.  Forces and energies written out are full-stem values.
     The work arrays are made here and owned here for the whole run; ``steps`` runs it.
     """
+    return integrate_handing_on(conn, node, inp, contacts, series, out)[0]
+
+
+@kernel_njit
+def integrate_handing_on(conn, node, inp, contacts, series, out):
+    """``integrate``, also giving what a cut run hands on (free_stem.py): returns (rows
+    written, the final ``layout.Carry``, the connections' ``Links``, the nodes' ``Nodes``)."""
     nn = node.shape[1]
     nr = nn - 1 if inp.half else nn      # free rotations: 0 .. nr-1 (mid-span held in half)
     pr = props(conn)
+    lk = new_links(pr, inp.elastic)
+    nd = new_nodes(nn, nr)
+    n_rec, carry = integrate_from(conn, node, inp, rest(inp.v_in), lk, nd, contacts, series,
+                                  out)
+    return n_rec, carry, lk, nd
+
+
+@kernel_njit
+def integrate_from(conn, node, inp, carry, lk, nd, contacts, series, out):
+    """Go on from the running state ``carry`` and the arrays ``lk`` (Links) and ``nd``
+    (Nodes), which the run updates; returns (rows written, the final Carry)."""
+    nn = node.shape[1]
+    nr = nn - 1 if inp.half else nn
+    pr = props(conn)
     hc_pad, tri, tri_lo, tri_hi = rotation_system(node[Y.N_J], pr.cd, nr, inp.dt,
                                                   inp.centred_damping)
-    return steps(conn, node, inp, pr, new_links(pr, inp.elastic), new_nodes(nn, nr), hc_pad,
-                 tri, tri_lo, tri_hi, contacts, series, out)
+    return steps(conn, node, inp, pr, lk, nd, hc_pad, tri, tri_lo, tri_hi, carry, contacts,
+                 series, out)
 
 
 @loop_njit
-def steps(conn, node, inp, pr, lk, nd, hc_pad, tri, tri_lo, tri_hi, contacts, series, out):
+def steps(conn, node, inp, pr, lk, nd, hc_pad, tri, tri_lo, tri_hi, c0, contacts, series,
+          out):
     """The time loop of ``integrate`` on its arrays: ``pr`` the connections' properties,
-    ``lk`` their state, ``nd`` the nodes' state, the factored rotation system."""
+    ``lk`` their state, ``nd`` the nodes' state, the factored rotation system, from the
+    running state ``c0`` (layout.Carry).  Returns (rows written, the final Carry)."""
     h = inp.dt
     n_steps = inp.n_steps
     m_b = inp.m_b
@@ -115,59 +155,62 @@ def steps(conn, node, inp, pr, lk, nd, hc_pad, tri, tri_lo, tri_hi, contacts, se
     # the supported end nodes (their w is free unless pinned): the left end, and the right
     # one in the full model (the half model's last node is mid-span)
     n_ends = 0 if inp.support_kind == KIND_PINNED else (1 if inp.half else 2)
-    W_dashpot = 0.0                      # energy the dashpots dissipated
-    E_stored = 0.0                       # energy stored in the springs or ties at t_n
 
-    y_b = 0.0
-    v_b = inp.v_in                       # v_{n-1/2}; the stem is at rest and F = 0 at t = 0
-    vb_sync = inp.v_in
-    vmid_sync = 0.0
-    alpha_prev = 0.0
-    F_prev = 0.0
-    in_contact = False
-    alpha_m = 0.0
-    F_m = 0.0
     E_in = 0.5 * m_b * inp.v_in * inp.v_in
-    m_mid_prev = 0.0
+    W_dashpot = c0.W_dashpot             # energy the dashpots dissipated
+    E_stored = 0.0                       # energy stored in the springs or ties at t_n
+    E_shift = c0.E_shift
+    y_b = c0.y_b
+    v_b = c0.v_b                         # v_{n-1/2}
+    vb_sync = c0.vb_sync
+    vmid_sync = c0.vmid_sync
+    alpha_prev = c0.alpha_prev
+    F_prev = c0.F_prev
+    in_contact = c0.in_contact
+    alpha_m = c0.alpha_m
+    F_m = c0.F_m
+    m_mid_prev = c0.m_mid_prev
     # the previous step's values, for interpolating to a rupture instant inside a step
-    w_prev_ic = 0.0
-    vb_sync_prev = inp.v_in
-    prev = no_energies()
+    w_prev_ic = c0.w_prev_ic
+    vb_sync_prev = c0.vb_sync_prev
+    prev = c0.prev
 
-    W_bend = 0.0
-    W_shear = 0.0
-    W_cont = 0.0
-    W_damp = 0.0
-    ke_stem = 0.0
-    resid_max = 0.0
+    W_bend = c0.W_bend
+    W_shear = c0.W_shear
+    W_cont = c0.W_cont
+    W_damp = c0.W_damp
+    ke_stem = c0.ke_stem
+    resid_max = c0.resid_max
 
-    n_c = 0
-    c_imp = 0.0
-    c_fpk = 0.0
-    c_apk = 0.0
-    t_last_end = 0.0
-    F_max = 0.0
-    alpha_max = 0.0
-    M_max = 0.0
-    x_M_max = math.nan
-    w_max = 0.0
-    t_peak = 0.0
+    n_c = c0.n_c
+    c_imp = c0.c_imp
+    c_fpk = c0.c_fpk
+    c_apk = c0.c_apk
+    t_last_end = c0.t_last_end
+    F_max = c0.F_max
+    alpha_max = c0.alpha_max
+    M_max = c0.M_max
+    x_M_max = c0.x_M_max
+    w_max = c0.w_max
+    t_peak = c0.t_peak
     t_rupt = math.nan
     x_rupt = math.nan
     rupt_contact = -1
-    t_eb_min1 = math.nan
-    eb_min1 = math.inf
-    t_stop_rule = math.nan
+    t_eb_min1 = c0.t_eb_min1
+    eb_min1 = c0.eb_min1
+    t_stop_rule = c0.t_stop_rule
     cut = 0.0
-    snap = no_energies()
+    snap = c0.snap
     status = Y.STATUS_UNRESOLVED
     t = 0.0
     steps = 0
     n_rec = 0
     v_out = inp.v_in
+    t_origin = c0.t_origin
+    n = c0.n_first
 
-    for n in range(n_steps + 1):
-        t = n * h
+    for n in range(c0.n_first, n_steps + 1):
+        t = t_origin + n * h
         steps = n
         w_ic = w[ic] + xi * (w[icr] - w[ic])
 
@@ -233,7 +276,8 @@ def steps(conn, node, inp, pr, lk, nd, hc_pad, tri, tri_lo, tri_hi, contacts, se
         vb_sync = 0.5 * (v_b + vb_new)
         v_b = vb_new
         W_ext = E_in - 0.5 * m_b * vb_sync * vb_sync
-        resid = residual(W_ext, W_bend, W_shear, W_cont, ke_stem, W_damp, W_supp, E_in)
+        resid = residual(W_ext, W_bend, W_shear, W_cont, ke_stem, W_damp, W_supp + E_shift,
+                         E_in)
         if resid > resid_max:
             resid_max = resid
 
@@ -328,7 +372,8 @@ def steps(conn, node, inp, pr, lk, nd, hc_pad, tri, tri_lo, tri_hi, contacts, se
                     status = Y.STATUS_OK
                     v_out = vb_sync
                     cut = 1.0 if cut_now and n != n_steps else 0.0
-                    break
+                    if cut == 0.0:
+                        break
 
         if n == n_steps:
             status = Y.STATUS_UNRESOLVED
@@ -343,6 +388,11 @@ def steps(conn, node, inp, pr, lk, nd, hc_pad, tri, tri_lo, tri_hi, contacts, se
         vb_sync_prev = vb_sync
         w_prev_ic = w_b
         prev = Energies(0.0, W_bend, W_shear, W_cont, ke_stem, W_damp, 0.0, W_supp)
+        if cut > 0.0:
+            # a cut run stops after its drift: the state it hands on (Carry) is that of
+            # the start of step n + 1, from where another run may go on
+            n += 1
+            break
 
     if status != Y.STATUS_RUPTURED and in_contact:
         t_last_end = t
@@ -375,4 +425,9 @@ def steps(conn, node, inp, pr, lk, nd, hc_pad, tri, tri_lo, tri_hi, contacts, se
     out[Y.O_T_STOP_RULE] = t_stop_rule
     out[Y.O_W_SUPP] = scale * snap.W_supp
     out[Y.O_CUT] = cut
-    return n_rec
+    return n_rec, Y.Carry(t_origin, n, y_b, v_b, vb_sync, vb_sync_prev, vmid_sync,
+                          alpha_prev, F_prev, in_contact, alpha_m, F_m, m_mid_prev, w_prev_ic,
+                          W_bend, W_shear, W_cont, W_damp, W_dashpot, E_shift, ke_stem,
+                          resid_max, n_c, c_imp, c_fpk, c_apk, t_last_end, F_max, alpha_max,
+                          M_max, x_M_max, w_max, t_peak, t_eb_min1, eb_min1, t_stop_rule,
+                          prev, snap)

@@ -60,6 +60,51 @@ LoopInputs = namedtuple("LoopInputs", (
     #                   settles (error control's runs that are never reported); 0: never [int]
 ))
 
+# --- the loop's running state between two steps, scalars only (its arrays are the
+# connections' ``Links`` and the nodes' ``Nodes``): what a run starts from (``rest`` in
+# integrate.py: the stem at rest, the block arriving) and what it hands on when it stops,
+# so that another run can go on from there (free_stem.py: the free stem on a coarser chain)
+Carry = namedtuple("Carry", (
+    "t_origin",       # t = t_origin + n dt [s]
+    "n_first",        # the first step's n [int]
+    "y_b",            # block displacement at t_n [m]
+    "v_b",            # block velocity v_{n-1/2} [m/s]
+    "vb_sync",        # ... centred at t_n
+    "vb_sync_prev",   # ... a step before
+    "vmid_sync",      # velocity under the block, centred [m/s]
+    "alpha_prev",     # indentation a step before [m]
+    "F_prev",         # contact force a step before [N]
+    "in_contact",     # a contact is on
+    "alpha_m",        # contact memory: largest indentation [m] and its force [N]
+    "F_m",
+    "m_mid_prev",     # load-point moment a step before [N m]
+    "w_prev_ic",      # load-point displacement a step before [m]
+    "W_bend",         # running sums of the works [J]
+    "W_shear",
+    "W_cont",
+    "W_damp",
+    "W_dashpot",
+    "E_shift",        # energy the state lost or gained when handed to another chain [J]
+    "ke_stem",        # stem kinetic energy at t_n [J]
+    "resid_max",      # largest energy-balance residual so far [1]
+    "n_c",            # contacts so far [int]
+    "c_imp",          # the open contact's impulse [N s], peak force [N], indentation [m]
+    "c_fpk",
+    "c_apk",
+    "t_last_end",     # end of the last contact [s]
+    "F_max",          # extremes so far (out[O_*])
+    "alpha_max",
+    "M_max",
+    "x_M_max",
+    "w_max",
+    "t_peak",
+    "t_eb_min1",
+    "eb_min1",
+    "t_stop_rule",
+    "prev",           # energy.Energies a step before
+    "snap",           # energy.Energies at the end of the last contact
+))
+
 # --- scalar outputs: out[slot]; forces and energies are full-stem values
 O_STATUS = 0         # status code (STATUS_*)
 O_STEPS = 1          # steps taken

@@ -128,6 +128,11 @@ class ModelParams:
         1.0, "m", "graded chain: width of each band of equal spacing, from the load point out")
     grading_ratio: int = _opt(
         2, "1", "graded chain: largest segment length over the load point's (a power of 2)")
+    free_stem_coarsening: int = _opt(
+        1, "1", "once the block has left for good, follow the free stem on the nested chain "
+        "with this many times fewer segments (a power of 2; 1 = the same chain to the end): "
+        "that phase then costs about the square less; M_max, w_mid_max and the zone after "
+        "the escape are the coarser chain's")
     residual_limit: float = _opt(
         1e-2, "1", "energy-balance residual (fraction of the impact energy) beyond which the "
         "case is declared 'unstable'")
@@ -292,6 +297,14 @@ def _validate(p: ModelParams) -> None:
             raise ParameterError(f"grading_width={p.grading_width!r}: must be > 0")
     if p.N < 3 or p.N % 2 == 0:
         raise ParameterError(f"N={p.N!r}: must be an odd integer >= 3 (a node at mid-span)")
+    f = p.free_stem_coarsening
+    if f < 1 or f & (f - 1):
+        raise ParameterError(f"free_stem_coarsening={f!r}: must be a power of 2 (1, 2, 4, ...) "
+                             "so that the coarse chain's nodes are nodes of the fine one")
+    if f > 1 and ((p.N - 1) % (2 * f) or (p.N - 1) // f < 4):
+        raise ParameterError(f"free_stem_coarsening={f!r}: N - 1 = {p.N - 1} must be a "
+                             f"multiple of {2 * f} and at least {4 * f}, so that the coarse "
+                             "chain keeps a node at mid-span and four segments")
     if p.N > 20001:
         raise ParameterError(f"N={p.N!r}: more than 20001 nodes is not supported")
     if p.dp_tolerance < 0:

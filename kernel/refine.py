@@ -144,7 +144,10 @@ def controlled(case: Case, params: ModelParams, rule: GroupRule, series_dt: floa
     single = params.replace(dp_tolerance=0.0)
 
     def run(N: int, series: float = 0.0, cut_at: int = 0) -> CaseResult:
-        return run_once(case, single.replace(N=N), rule, series, cut_at)
+        # a companion ends at the escape: it has no free stem to follow on a coarser chain
+        # (and its N may have none)
+        fs = {"free_stem_coarsening": 1} if cut_at == 1 else {}
+        return run_once(case, single.replace(N=N, **fs), rule, series, cut_at)
 
     todo = levels(params)
 

@@ -9,7 +9,8 @@ import numpy as np
 from . import layout as Y
 from .case import Case
 from .groups import GroupRule
-from .integrate import integrate
+from .free_stem import coarse_state, go_on
+from .integrate import integrate, integrate_from, integrate_handing_on
 from .jit import cache_is_filled, loading_without_registries, without_blas_probe
 from .params import ModelParams
 from .refine import controlled
@@ -58,17 +59,54 @@ def simulate_once(case: Case, params: ModelParams = ModelParams(), rule: GroupRu
     case.check_ratio(params.max_R_D)
     if not _compiled:
         warm_up()
-    scene = build_scene(case, params, series_dt, cut_at)
+    # the free stem on a coarser chain: the fine run stops at the escape (cut at the first
+    # contact) and hands on, unless it is a run that was to be cut then anyway
+    coarsen = (params.free_stem_coarsening > 1 and params.free_stem == "settle"
+               and params.early_stop)
+    scene = build_scene(case, params, series_dt, 1 if coarsen else cut_at)
     stem = scene.stem
     contacts, series, out = _buffers(scene, params.max_contacts)
     t0 = time.perf_counter()
-    n_rec = integrate(stem.conn, stem.node, scene.inputs, contacts, series, out)
+    if not coarsen:
+        n_rec = integrate(stem.conn, stem.node, scene.inputs, contacts, series, out)
+    else:
+        n_rec, carry, lk, nd = integrate_handing_on(stem.conn, stem.node, scene.inputs,
+                                                    contacts, series, out)
+        if out[Y.O_CUT] and not 0 < cut_at <= out[Y.O_N_CONTACTS]:
+            n_rec, series = _free_stem_coarse(case, params, series_dt, scene, carry, lk, nd,
+                                              contacts, series, n_rec, out)
     wall = time.perf_counter() - t0
     hist = None
     if len(series):
         hist = {name: series[:n_rec, k].copy() for k, (name, _, _) in enumerate(SERIES_COLUMNS)}
     return build_result(case, params, rule, out, contacts, dt=scene.dt, M_Elast=stem.M_Elast,
                         M_Rupt=stem.M_Rupt, wall_time=wall, series=hist)
+
+
+def _free_stem_coarse(case, params, series_dt, scene, carry, lk, nd, contacts, series,
+                      n_rec, out):
+    """Go on from the fine run that stopped at the escape (``out`` says so) on the chain
+    with ``free_stem_coarsening`` times fewer segments, to the end of the run (free_stem.py).
+    Fills ``out`` as one run would; returns (series rows, series)."""
+    f = params.free_stem_coarsening
+    coarse_p = params.replace(N=(params.N - 1) // f + 1, free_stem_coarsening=1)
+    coarse = build_scene(case, coarse_p, series_dt)
+    carry, links, nodes = coarse_state(scene.stem, coarse.stem, carry, lk, nd, scene.dt,
+                                       params.bending == "elastic")
+    t_next = carry.t_origin + carry.n_first * scene.dt
+    carry, n_steps = go_on(carry, t_next, coarse.dt, params.t_max)
+    inputs = coarse.inputs._replace(n_steps=n_steps, cut_at=0)
+    steps_fine = out[Y.O_STEPS]
+    rows = series
+    if len(series):
+        # the coarse run's rows follow the fine run's, at its own step
+        n_more = n_steps // inputs.rec_every + 2 if inputs.rec_every else 0
+        rows = np.zeros((n_rec + n_more, Y.N_SERIES))
+        rows[:n_rec] = series[:n_rec]
+    n_more, _ = integrate_from(coarse.stem.conn, coarse.stem.node, inputs, carry, links,
+                               nodes, contacts, rows[n_rec:], out)
+    out[Y.O_STEPS] += steps_fine
+    return n_rec + n_more, rows
 
 
 def _buffers(scene, max_contacts: int):

@@ -1,0 +1,111 @@
+"""The free stem on a coarser chain: once the block has left for good, only M_max, the
+deflection under the load and the zone can still change (docs/model.md section 12
+(discretization)), so the run may go on on the nested chain with ``free_stem_coarsening``
+times fewer segments, and a step as much longer as its stability allows.
+
+The fine run stops where the stop rule first shows the block cannot come back (a cut run,
+``LoopInputs.cut_at`` = 1, which hands on its state after the drift: positions at x_{n+1},
+velocities at v_{n+1/2}, the connections' moments and strains at x_n).  The coarse chain's
+nodes are fine nodes (the levels nest), so its state is carried over node by node (w,
+theta and their velocities) and connection by connection: a coarse connection spans
+whole fine ones, and takes their moment averaged over their lengths (the moment at its
+centre, for a moment linear along the span), the furthest envelope points either of them
+reached and whether either yielded; its rotation and shear strain are its own, from the
+node rotations and displacements at x_n, so the next step's increments are its own too.
+
+Energy: the works go on adding up; the stem's kinetic energy jumps with the coarser mass
+lumping, and that jump is booked as ``E_shift`` in the energy balance, so the residual
+keeps measuring the integration error.  (The strain energy of the coarse state differs
+from the fine one as well; that difference is the handover's approximation, which the
+accuracy benchmarks measure on M_max, w_mid_max and the zone, not an integration error.)
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import layout as Y
+from .connections import Links
+from .motion import Nodes
+
+
+class NotNested(ValueError):
+    """The coarse chain has a node that is not a node of the fine one."""
+
+
+def node_map(x_fine: np.ndarray, x_coarse: np.ndarray) -> np.ndarray:
+    """Index into the fine chain of each coarse node (positions [m]); NotNested if some
+    coarse node is not a fine one."""
+    idx = np.searchsorted(x_fine, x_coarse - 1e-9 * x_fine[-1])
+    idx = np.minimum(idx, len(x_fine) - 1)
+    if not np.allclose(x_fine[idx], x_coarse, rtol=0.0, atol=1e-9 * x_fine[-1]):
+        raise NotNested("the free stem's coarse chain is not nested in the fine chain")
+    return idx
+
+
+def kinetic_energy(node: np.ndarray, vw: np.ndarray, vth: np.ndarray) -> float:
+    """Kinetic energy [J] (model share) of velocities ``vw``, ``vth`` on chain ``node``."""
+    return float(0.5 * np.sum(node[Y.N_M] * vw * vw) + 0.5 * np.sum(node[Y.N_J] * vth * vth))
+
+
+def coarse_state(fine, coarse, carry, lk, nd, h_f: float, elastic: bool):
+    """The coarse chain's (carry, Links, Nodes) from the fine run's handed-on state; see
+    the module docstring.  ``h_f`` [s]: the fine run's step (its last drift is undone to
+    get the positions at x_n, where the moments and strains were taken)."""
+    xf = fine.node[Y.N_X]
+    xc = coarse.node[Y.N_X]
+    idx = node_map(xf, xc)
+    nn = len(xc)
+    na = nn - 1
+    nr = nn - 1 if coarse.half else nn
+    conn = coarse.conn
+    l = conn[Y.C_L]
+
+    w = nd.w[idx].copy()
+    th = nd.th[idx].copy()
+    vw = nd.vw[idx].copy()
+    vth = nd.vth[idx].copy()
+    vth_sync = nd.vth_sync[idx].copy()
+    if nr < nn:                     # the half model's mid-span rotation is held
+        vth[nr:] = 0.0
+        vth_sync[nr:] = 0.0
+    w_n = w - h_f * vw
+    th_n = th - h_f * vth
+
+    starts = idx[:-1]
+    lf = fine.conn[Y.C_L]
+    M = np.add.reduceat(lk.M * lf, starts) / np.add.reduceat(lf, starts)
+    phi_prev = th_n[1:] - th_n[:-1]
+    s_prev = w_n[1:] - w_n[:-1] - 0.5 * l * (th_n[:-1] + th_n[1:])
+    md_prev = conn[Y.C_CD] * (vth_sync[1:] - vth_sync[:-1])
+    pk_pos = np.maximum.reduceat(lk.pk_pos, starts)
+    pk_neg = np.maximum.reduceat(lk.pk_neg, starts)
+    yielded = np.logical_or.reduceat(lk.yielded, starts)
+    k_next = np.where(yielded, conn[Y.C_KU], conn[Y.C_KE])
+    inf = np.full(na, math.inf)
+    links = Links(phi_prev=phi_prev, dphi=np.zeros(na), s_prev=s_prev, M=M,
+                  m_old=M.copy(), md_prev=md_prev, pk_pos=pk_pos, pk_neg=pk_neg,
+                  yielded=yielded, k_next=k_next,
+                  env_pos=inf if elastic else pk_pos, env_neg=inf if elastic else pk_neg,
+                  rupt_lim=inf.copy() if elastic else conn[Y.C_MR].copy(),
+                  t_pad=np.zeros(na + 2), mi_pad=np.zeros(na + 2), mj_pad=np.zeros(na + 2),
+                  e_bend=np.zeros(na), e_shear=np.zeros(na), e_damp=np.zeros(na))
+    vth_pad = np.zeros(nn + 2)
+    vth_pad[1:nr + 1] = vth[:nr]
+    nodes = Nodes(w=w, th=th, vw=vw, vth=vth, vth_new=np.zeros(nn), vth_sync=vth_sync,
+                  vth_pad=vth_pad, th_rest=np.zeros(nn), e_kin=np.zeros(nn),
+                  e_rot=np.zeros(nn), rhs=np.zeros(nr), y_tri=np.zeros(nr),
+                  ends=np.array([0, nn - 1]), v_old_ends=np.zeros(2),
+                  fd_ends=nd.fd_ends.copy())
+    jump = (kinetic_energy(fine.node, nd.vw, nd.vth)
+            - kinetic_energy(coarse.node, vw, vth))
+    return carry._replace(E_shift=carry.E_shift + jump), links, nodes
+
+
+def go_on(carry, t_next: float, h: float, t_max: float):
+    """The carry and the step count of the coarse run: its first step (n = 1) at
+    ``t_next`` [s], the fine run's next step, then steps of ``h`` [s] up to ``t_max``."""
+    t_origin = t_next - h
+    n_steps = int(math.ceil((t_max - t_origin) / h))
+    return carry._replace(t_origin=t_origin, n_first=1), max(n_steps, 1)
