@@ -403,6 +403,134 @@ def holdout_cases() -> tuple[BenchCase, ...]:
     return HOLDOUT
 
 
+# --- a second held-out sample of the default grid ----------------------------------
+# The discretization (the graded chain, the coarse free stem) was chosen on the set above
+# and on HOLDOUT, so its accuracy there is not an independent check either.  These cases
+# were drawn after the graded chain and the coarse free stem were chosen (``python
+# benchmarks/cases.py --redraw-holdout2 CUBE``, draw_holdout2 below, from a cube of the
+# default grid at N = 81, error control off, uniform chain: the same cube reproduces
+# HOLDOUT's draw), exactly as HOLDOUT (the same pools and quotas, HOLDOUT_QUOTA, each pool
+# drawn from what is left), with their own seed and without any case of the set above or
+# of HOLDOUT; no rule or default was tuned on them.
+# Their reference: ``make_reference.py --set holdout2`` (holdout2_reference.nc); the
+# accuracy of every setting on them: ``speed_vs_error.py --set holdout2``.
+# At the draw, pools in the grid: intact_multi 380, near_rupt_intact 54, near_rupt_broken 108,
+# first_rupt 574, any 1386; left after the set and HOLDOUT: intact_multi 263,
+# near_rupt_intact 15, near_rupt_broken 81, first_rupt 490, any 1133.
+HOLDOUT2_SEED = 20261220
+HOLDOUT2_ROWS: tuple[tuple[int, float, float, float, str], ...] = (
+    # HOLDOUT2-BEGIN
+    (14, 0.7132662250107106, 0.25, 5.0, 'intact_multi'),
+    (27, 0.8116830365159924, 0.25, 5.0, 'intact_multi'),
+    (29, 0.8116830365159924, 0.35, 5.0, 'intact_multi'),
+    (43, 0.8907059782998111, 0.4, 5.0, 'intact_multi'),
+    (45, 0.8907059782998111, 0.5, 5.0, 'intact_multi'),
+    (61, 0.9577520049188499, 0.65, 5.0, 'intact_multi'),
+    (76, 1.0165327048428616, 0.75, 5.0, 'intact_multi'),
+    (99, 1.1171412268726133, 0.6, 5.0, 'intact_multi'),
+    (102, 1.1171412268726133, 0.75, 5.0, 'intact_multi'),
+    (127, 1.2023039022357915, 0.7, 5.0, 'intact_multi'),
+    (141, 1.2407009817988, 0.75, 5.0, 'intact_multi'),
+    (174, 0.8116830365159924, 0.45, 7.5, 'intact_multi'),
+    (185, 0.8907059782998111, 0.35, 7.5, 'intact_multi'),
+    (216, 1.0165327048428616, 0.6, 7.5, 'intact_multi'),
+    (218, 1.0165327048428616, 0.7, 7.5, 'intact_multi'),
+    (240, 1.1171412268726133, 0.5, 7.5, 'intact_multi'),
+    (246, 1.1171412268726133, 0.8, 7.5, 'intact_multi'),
+    (287, 0.5758823822969722, 0.25, 10.0, 'intact_multi'),
+    (288, 0.5758823822969722, 0.3, 10.0, 'intact_multi'),
+    (345, 0.9577520049188499, 0.55, 10.0, 'intact_multi'),
+    (346, 0.9577520049188499, 0.6, 10.0, 'intact_multi'),
+    (360, 1.0165327048428616, 0.65, 10.0, 'intact_multi'),
+    (398, 1.1612839133371415, 0.6, 10.0, 'intact_multi'),
+    (430, 0.5758823822969722, 0.25, 12.5, 'intact_multi'),
+    (432, 0.5758823822969722, 0.35, 12.5, 'intact_multi'),
+    (475, 0.8907059782998111, 0.55, 12.5, 'intact_multi'),
+    (531, 1.1171412268726133, 0.75, 12.5, 'intact_multi'),
+    (543, 1.1612839133371415, 0.7, 12.5, 'intact_multi'),
+    (605, 0.8116830365159924, 0.55, 15.0, 'intact_multi'),
+    (620, 0.8907059782998111, 0.65, 15.0, 'intact_multi'),
+    (648, 1.0165327048428616, 0.75, 15.0, 'intact_multi'),
+    (688, 1.1612839133371415, 0.8, 15.0, 'intact_multi'),
+    (714, 1.2407009817988, 0.8, 15.0, 'intact_multi'),
+    (719, 0.5758823822969722, 0.4, 17.5, 'intact_multi'),
+    (817, 1.1171412268726133, 0.75, 17.5, 'intact_multi'),
+    (844, 1.2023039022357915, 0.8, 17.5, 'intact_multi'),
+    (861, 0.5758823822969722, 0.35, 20.0, 'intact_multi'),
+    (918, 0.9577520049188499, 0.6, 20.0, 'intact_multi'),
+    (933, 1.0165327048428616, 0.7, 20.0, 'intact_multi'),
+    (1005, 0.5758823822969722, 0.4, 22.5, 'intact_multi'),
+    (80, 1.0692036940575806, 0.3, 5.0, 'near_rupt'),
+    (239, 1.1171412268726133, 0.45, 7.5, 'near_rupt'),
+    (384, 1.1171412268726133, 0.55, 10.0, 'near_rupt'),
+    (685, 1.1612839133371415, 0.65, 15.0, 'near_rupt'),
+    (712, 1.2407009817988, 0.7, 15.0, 'near_rupt'),
+    (788, 1.0165327048428616, 0.6, 17.5, 'near_rupt'),
+    (816, 1.1171412268726133, 0.7, 17.5, 'near_rupt'),
+    (857, 1.2407009817988, 0.8, 17.5, 'near_rupt'),
+    (1178, 0.8116830365159924, 0.6, 25.0, 'near_rupt'),
+    (1221, 1.0165327048428616, 0.8, 25.0, 'near_rupt'),
+    (210, 1.0165327048428616, 0.3, 7.5, 'near_rupt'),
+    (211, 1.0165327048428616, 0.35, 7.5, 'near_rupt'),
+    (252, 1.1612839133371415, 0.45, 7.5, 'near_rupt'),
+    (383, 1.1171412268726133, 0.5, 10.0, 'near_rupt'),
+    (554, 1.2023039022357915, 0.6, 12.5, 'near_rupt'),
+    (602, 0.8116830365159924, 0.4, 15.0, 'near_rupt'),
+    (698, 1.2023039022357915, 0.65, 15.0, 'near_rupt'),
+    (1033, 0.8116830365159924, 0.5, 22.5, 'near_rupt'),
+    (1321, 0.8116830365159924, 0.6, 27.5, 'near_rupt'),
+    (1479, 0.8907059782998111, 0.7, 30.0, 'near_rupt'),
+    (562, 1.2407009817988, 0.35, 12.5, 'first_rupt'),
+    (572, 0.5758823822969722, 0.2, 15.0, 'first_rupt'),
+    (757, 0.8907059782998111, 0.35, 17.5, 'first_rupt'),
+    (758, 0.8907059782998111, 0.4, 17.5, 'first_rupt'),
+    (903, 0.8907059782998111, 0.5, 20.0, 'first_rupt'),
+    (964, 1.1612839133371415, 0.3, 20.0, 'first_rupt'),
+    (981, 1.2023039022357915, 0.5, 20.0, 'first_rupt'),
+    (1070, 1.0165327048428616, 0.4, 22.5, 'first_rupt'),
+    (1082, 1.0692036940575806, 0.35, 22.5, 'first_rupt'),
+    (1084, 1.0692036940575806, 0.45, 22.5, 'first_rupt'),
+    (1101, 1.1171412268726133, 0.65, 22.5, 'first_rupt'),
+    (1188, 0.8907059782998111, 0.45, 25.0, 'first_rupt'),
+    (1243, 1.1171412268726133, 0.6, 25.0, 'first_rupt'),
+    (1288, 0.5758823822969722, 0.25, 27.5, 'first_rupt'),
+    (1412, 1.2023039022357915, 0.6, 27.5, 'first_rupt'),
+    (1416, 1.2023039022357915, 0.8, 27.5, 'first_rupt'),
+    (1433, 0.5758823822969722, 0.35, 30.0, 'first_rupt'),
+    (1457, 0.8116830365159924, 0.25, 30.0, 'first_rupt'),
+    (1513, 1.0692036940575806, 0.45, 30.0, 'first_rupt'),
+    (1554, 1.2023039022357915, 0.55, 30.0, 'first_rupt'),
+    (1, 0.5758823822969722, 0.25, 5.0, 'any'),
+    (168, 0.7132662250107106, 0.8, 7.5, 'any'),
+    (233, 1.0692036940575806, 0.8, 7.5, 'any'),
+    (272, 1.2023039022357915, 0.8, 7.5, 'any'),
+    (451, 0.7132662250107106, 0.65, 12.5, 'any'),
+    (525, 1.1171412268726133, 0.45, 12.5, 'any'),
+    (529, 1.1171412268726133, 0.65, 12.5, 'any'),
+    (628, 0.9577520049188499, 0.4, 15.0, 'any'),
+    (711, 1.2407009817988, 0.65, 15.0, 'any'),
+    (803, 1.0692036940575806, 0.7, 17.5, 'any'),
+    (866, 0.5758823822969722, 0.6, 20.0, 'any'),
+    (942, 1.0692036940575806, 0.5, 20.0, 'any'),
+    (1014, 0.7132662250107106, 0.2, 22.5, 'any'),
+    (1017, 0.7132662250107106, 0.35, 22.5, 'any'),
+    (1047, 0.8907059782998111, 0.55, 22.5, 'any'),
+    (1051, 0.8907059782998111, 0.75, 22.5, 'any'),
+    (1090, 1.0692036940575806, 0.75, 22.5, 'any'),
+    (1182, 0.8116830365159924, 0.8, 25.0, 'any'),
+    (1213, 1.0165327048428616, 0.4, 25.0, 'any'),
+    (1254, 1.1612839133371415, 0.5, 25.0, 'any'),
+    # HOLDOUT2-END
+)
+
+HOLDOUT2 = _from_rows(HOLDOUT2_ROWS, "holdout2", lambda k, _: f"g{k:03d}")
+
+
+def holdout2_cases() -> tuple[BenchCase, ...]:
+    """The second held-out sample (drawn after the discretization was chosen)."""
+    return HOLDOUT2
+
+
 def all_cases() -> tuple[BenchCase, ...]:
     """The whole set: reference, hard, sample, regimes and the two named cases."""
     return REFERENCE + HARD + SAMPLE + REGIMES + NAMED
@@ -428,7 +556,7 @@ def quick_cases() -> tuple[BenchCase, ...]:
 
 
 def by_name() -> dict[str, BenchCase]:
-    return {c.name: c for c in all_cases() + HOLDOUT}
+    return {c.name: c for c in all_cases() + HOLDOUT + HOLDOUT2}
 
 
 # ----------------------------------------------------------------------------- redraw
@@ -543,6 +671,17 @@ def draw_holdout(cube: str, seed: int = HOLDOUT_SEED):
     return _draw(g, pools, kept, free, quota, seed)
 
 
+def draw_holdout2(cube: str, seed: int = HOLDOUT2_SEED):
+    """Rows of the second held-out sample from a default-grid cube (see the comment above
+    HOLDOUT2_ROWS): as draw_holdout, without the cases of the set and of HOLDOUT."""
+    g, pools, kept, free = _grid_pools(cube, all_cases() + HOLDOUT)
+    n = HOLDOUT_QUOTA["near_rupt"]
+    quota = {"intact_multi": HOLDOUT_QUOTA["intact_multi"], "near_rupt_intact": n // 2,
+             "near_rupt_broken": n - n // 2, "first_rupt": HOLDOUT_QUOTA["first_rupt"],
+             "any": HOLDOUT_QUOTA["any"]}
+    return _draw(g, pools, kept, free, quota, seed)
+
+
 def _main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--redraw", action="store_true", help="redraw the sample and print the "
@@ -554,7 +693,16 @@ def _main() -> int:
     ap.add_argument("--redraw-holdout", metavar="CUBE", help="draw the held-out sample from "
                     "a default-grid cube (N = 81, error control off) and print the rows to "
                     "paste between HOLDOUT-BEGIN and HOLDOUT-END")
+    ap.add_argument("--redraw-holdout2", metavar="CUBE", help="draw the second held-out "
+                    "sample from a default-grid cube (N = 81, error control off) and print the "
+                    "rows to paste between HOLDOUT2-BEGIN and HOLDOUT2-END")
     args = ap.parse_args()
+    if args.redraw_holdout2:
+        rows, sizes = draw_holdout2(args.redraw_holdout2)
+        print("# pools in the grid: " + ", ".join(f"{k} {n}" for k, n in sizes.items()))
+        for flat, d_b, d_t, v, pool in rows:
+            print(f"    ({flat}, {d_b!r}, {d_t!r}, {v!r}, {pool!r}),")
+        return 0
     if args.redraw_holdout:
         rows, sizes = draw_holdout(args.redraw_holdout)
         print("# pools in the grid: " + ", ".join(f"{k} {n}" for k, n in sizes.items()))
