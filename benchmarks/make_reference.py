@@ -3,6 +3,7 @@
     python benchmarks/make_reference.py            # 162 cases, N = 641, 1281, 2561  (~7 min on 2 idle cores)
     python benchmarks/make_reference.py --quick    # 10 cases, N = 81, 161, 321    (~5 s)
     python benchmarks/make_reference.py --set holdout   # the 100 held-out cases (~5 min)
+    python benchmarks/make_reference.py --set holdout2  # the second held-out sample, 100 cases
 
 Every case of ``cases.all_cases()`` is run at the default options except ``max_R_D = 7``
 (so the hard cases run) and ``dt_safety = 0.5``, at three resolutions N; the finest is the
@@ -257,10 +258,11 @@ def main(argv=None) -> int:
     ap.add_argument("--levels", type=lambda s: tuple(int(x) for x in s.split(",")),
                     help="resolutions N, comma separated, coarse to fine (default "
                          "641,1281,2561; quick 81,161,321)")
-    ap.add_argument("--set", choices=("all", "holdout"), default="all",
+    ap.add_argument("--set", choices=("all", "holdout", "holdout2"), default="all",
                     help="all = the benchmark set (cases.all_cases, benchmarks/reference.nc); "
                          "holdout = the held-out sample (cases.holdout_cases, "
-                         "benchmarks/holdout_reference.nc)")
+                         "benchmarks/holdout_reference.nc); holdout2 = the second held-out "
+                         "sample (cases.holdout2_cases, benchmarks/holdout2_reference.nc)")
     ap.add_argument("--dt-safety", type=float, default=DT_SAFETY)
     ap.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1),
                     help="worker processes (default: %(default)s)")
@@ -271,11 +273,12 @@ def main(argv=None) -> int:
     if len(levels) < 3 or list(levels) != sorted(levels):
         ap.error("--levels: at least three ascending values")
     if args.quick and args.set != "all":
-        ap.error("--quick is a subset of the benchmark set: not with --set holdout")
+        ap.error(f"--quick is a subset of the benchmark set: not with --set {args.set}")
     name = "reference_quick" if args.quick else \
-        ("reference" if args.set == "all" else "holdout_reference")
+        ("reference" if args.set == "all" else f"{args.set}_reference")
     cases = K.quick_cases() if args.quick else \
-        (K.all_cases() if args.set == "all" else K.holdout_cases())
+        {"all": K.all_cases, "holdout": K.holdout_cases,
+         "holdout2": K.holdout2_cases}[args.set]()
     out = Path(args.out) if args.out else C.HERE / f"{name}.nc"
 
     digest0 = C.kernel_digest()

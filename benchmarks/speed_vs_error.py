@@ -4,6 +4,7 @@
     python benchmarks/speed_vs_error.py --quick         # 4 settings x 10 cases (~10 s)
     python benchmarks/speed_vs_error.py --reference FILE
     python benchmarks/speed_vs_error.py --set holdout   # the held-out sample (its own reference)
+    python benchmarks/speed_vs_error.py --set holdout2  # the second held-out sample (likewise)
 
 The knob is ``dp_tolerance`` (kernel/refine.py): each tolerance row runs every case with
 error control from the default starting N up to N_max; fixed-N rows (error control off)
@@ -280,11 +281,13 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true",
                     help="4 settings, the 10 quick cases; ..._quick outputs")
-    ap.add_argument("--set", choices=("all", "holdout"), default="all",
+    ap.add_argument("--set", choices=("all", "holdout", "holdout2"), default="all",
                     help="all = the benchmark set; holdout = the held-out sample of the "
                          "default grid (cases.HOLDOUT, drawn after the defaults were chosen; "
                          "reference benchmarks/holdout_reference.nc), outputs "
-                         "..._holdout")
+                         "..._holdout; holdout2 = the second held-out sample (cases.HOLDOUT2, "
+                         "drawn after the discretization was chosen; reference "
+                         "benchmarks/holdout2_reference.nc), outputs ..._holdout2")
     ap.add_argument("--reference", type=Path,
                     help="reference file (default benchmarks/reference.nc; quick: "
                          "benchmarks/reference_quick.nc)")
@@ -302,20 +305,20 @@ def main(argv=None) -> int:
                          "tolerance rows); outputs ..._lean")
     args = ap.parse_args(argv)
     if args.quick and args.set != "all":
-        ap.error("--quick is a subset of the benchmark set: not with --set holdout")
+        ap.error(f"--quick is a subset of the benchmark set: not with --set {args.set}")
     ref_path = args.reference or C.HERE / ("reference_quick.nc" if args.quick else
                                            "reference.nc" if args.set == "all" else
-                                           "holdout_reference.nc")
+                                           f"{args.set}_reference.nc")
     if not ref_path.exists():
         raise SystemExit(f"{ref_path} not found: run benchmarks/make_reference.py"
                          + (" --quick" if args.quick else "") + " first")
-    suffix = "_quick" if args.quick else ("" if args.set == "all" else "_holdout")
+    suffix = "_quick" if args.quick else ("" if args.set == "all" else f"_{args.set}")
     suffix += "_lean" if args.lean else ""
     fig_path = args.figure or (C.RESULTS / f"speed_vs_error{suffix}.png" if suffix
                                else C.ROOT / "docs" / "figures" / "speed_vs_error.png")
 
     refs, rattrs = load_reference(ref_path)
-    grid_kinds = {"sample", "regime", "named", "holdout"}
+    grid_kinds = {"sample", "regime", "named", "holdout", "holdout2"}
     grid = [r for r in refs if r["bc"].kind in grid_kinds]
     fixed = [r for r in refs if r["bc"].kind not in grid_kinds]
     from kernel import ModelParams, warm_up
@@ -374,8 +377,10 @@ def main(argv=None) -> int:
     elapsed = time.perf_counter() - t0
 
     n_conv = sum(r["ref_converged"] for r in grid)
-    what = "the rebuilt sample" if args.set == "all" else \
-        "the held-out sample, drawn after the defaults were chosen"
+    what = {"all": "the rebuilt sample",
+            "holdout": "the held-out sample, drawn after the defaults were chosen",
+            "holdout2": "the second held-out sample, drawn after the discretization was "
+                        "chosen"}[args.set]
     out = [f"## Grid cases ({what}) with a converged reference: time and error "
            "per setting", "",
            f"{n_conv} of the {len(grid)} grid cases.  Errors against the reference's dp_norm_ref; intact: relative, "
@@ -477,7 +482,7 @@ def main(argv=None) -> int:
 
 
 def _part(bc) -> str:
-    if bc.kind in ("regime", "holdout"):
+    if bc.kind in ("regime", "holdout", "holdout2"):
         return bc.note.split(", ")[-1]
     return bc.kind
 
