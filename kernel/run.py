@@ -90,7 +90,7 @@ def _free_stem_coarse(case, params, series_dt, scene, carry, lk, nd, contacts, s
     Fills ``out`` as one run would; returns (series rows, series)."""
     f = params.free_stem_coarsening
     coarse_p = params.replace(N=(params.N - 1) // f + 1, free_stem_coarsening=1)
-    coarse = build_scene(case, coarse_p, series_dt)
+    coarse = build_scene(case, coarse_p, series_dt, free=True)
     carry, links, nodes = coarse_state(scene.stem, coarse.stem, carry, lk, nd, scene.dt,
                                        params.bending == "elastic")
     t_next = carry.t_origin + carry.n_first * scene.dt

@@ -279,15 +279,18 @@ def contact_stiffness(case: Case, p: ModelParams) -> float:
     return 4.0 / 3.0 * contact_modulus(p.E_R1, p.nu_1, p.contact_E_R2, p.nu_2) * math.sqrt(R)
 
 
-def build_scene(case: Case, p: ModelParams, series_dt: float = 0.0, cut_at: int = 0) -> Scene:
+def build_scene(case: Case, p: ModelParams, series_dt: float = 0.0, cut_at: int = 0,
+                free: bool = False) -> Scene:
     """Arrays and step for ``case``; ``series_dt`` [s] > 0 asks for time histories sampled
     at about that interval (never finer than the step); ``cut_at`` >= 1 ends the run once
-    the block has left for good after that many contacts (LoopInputs.cut_at)."""
+    the block has left for good after that many contacts (LoopInputs.cut_at).  ``free``:
+    the scene of the free stem once the block has left for good (free_stem.py): its step
+    is the chain's alone, the contact never closing again."""
     stem = build_stem(float(case.D_t), p)
     m_b = p.rho_b * case.V_b
     k_c = contact_stiffness(case, p)
     crook = p.contact_unloading == "crook"
-    k_t = contact_tangent_bound(k_c, m_b, case.v_in, crook)
+    k_t = 0.0 if free else contact_tangent_bound(k_c, m_b, case.v_in, crook)
     s = stem.scale
     m_mid = stem.node[Y.N_M, stem.contact_node]
     # The contact spring acts between the block and the mid node; in the half model both

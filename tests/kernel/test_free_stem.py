@@ -1,0 +1,152 @@
+"""The free stem on a coarser chain (kernel/free_stem.py, option free_stem_coarsening).
+
+A run cut at the escape hands its state on; handed on to the same chain, the two runs are
+the uncut run bit for bit, so the hand-over itself loses nothing.  On a coarser chain,
+what is final at the escape (dp_norm, the contacts, the energies) stays exactly the fine
+run's, and what the free stem still changes (M_max, w_mid_max, the zone) stays within
+a small fraction of the accuracy the reported runs have against the converged reference
+(docs/accuracy.md: p99 0.4 % for M_max, 0.14 % for w_mid_max)."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from kernel import Case, GroupRule, ModelParams, ParameterError, layout as Y
+from kernel.free_stem import NotNested, coarse_state, go_on, node_map
+from kernel.integrate import integrate, integrate_from, integrate_handing_on
+from kernel.refine import controlled
+from kernel.run import _buffers, simulate, simulate_once
+from kernel.scene import build_scene
+
+from test_cut_runs import FINAL_AT_ESCAPE
+
+P = ModelParams(dp_tolerance=0.0)
+
+CASES = [
+    (Case(0.5759, 0.40, 5.0), {}),                                # one contact
+    (Case(0.5759, 0.20, 5.0), {}),                                # three contacts, yielded
+    (Case(0.9578, 0.55, 17.5), {}),                               # two contacts, yielded
+    (Case(0.5759, 0.40, 12.5), {"symmetry": "full"}),             # the whole chain
+    (Case(0.6, 0.5, 10.0), {"x_impact": 3.05}),                   # between two nodes
+    (Case(0.6, 0.5, 10.0), {"supports": "spring", "k_support": 5e6, "c_support": 1e4}),
+    (Case(0.5759, 0.40, 12.5), {"bending": "elastic"}),
+    (Case(0.5759, 0.40, 12.5), {"spacing": "graded", "N": 161}),
+    (Case(0.5759, 0.40, 12.5), {"damping": "explicit", "N": 41}),
+]
+
+
+def _ids(x):
+    return f"{x.D_b:.3f}-{x.D_t}-{x.v_in}" if isinstance(x, Case) else \
+        "-".join(f"{k}={v}" for k, v in x.items()) or "default"
+
+
+@pytest.mark.parametrize("case, options", CASES, ids=_ids)
+def test_handing_on_to_the_same_chain_gives_the_uncut_run_bit_for_bit(case, options):
+    p = P.replace(**options)
+    whole = build_scene(case, p)
+    c1, s1, o1 = _buffers(whole, p.max_contacts)
+    integrate(whole.stem.conn, whole.stem.node, whole.inputs, c1, s1, o1)
+
+    cut = build_scene(case, p, 0.0, 1)
+    c2, s2, o2 = _buffers(cut, p.max_contacts)
+    _, carry, links, nodes = integrate_handing_on(cut.stem.conn, cut.stem.node, cut.inputs,
+                                                  c2, s2, o2)
+    assert o2[Y.O_CUT] == 1.0 and o2[Y.O_STEPS] < o1[Y.O_STEPS]
+    carry, links, nodes = coarse_state(cut.stem, cut.stem, carry, links, nodes, cut.dt,
+                                       p.bending == "elastic")
+    assert carry.E_shift == 0.0
+    # on the same chain the clock goes on as it was (the carry's next n)
+    integrate_from(cut.stem.conn, cut.stem.node, cut.inputs._replace(cut_at=0), carry, links,
+                   nodes, c2, s2, o2)
+    np.testing.assert_array_equal(o2, o1)
+    np.testing.assert_array_equal(c2, c1)
+
+
+@pytest.mark.parametrize("f", [2, 4])
+@pytest.mark.parametrize("case, options", CASES, ids=_ids)
+def test_a_coarser_free_stem_keeps_what_the_escape_decided(case, options, f):
+    p = P.replace(**options)
+    fine = simulate_once(case, p)
+    coarse = simulate_once(case, p.replace(free_stem_coarsening=f))
+    assert (coarse.status, coarse.group, coarse.zone, coarse.n_contacts,
+            coarse.rupture_contact, coarse.cut) == (fine.status, fine.group, fine.zone,
+                                                    fine.n_contacts, fine.rupture_contact, 0)
+    for name in FINAL_AT_ESCAPE:
+        if name != "dt":
+            assert coarse.values[name] == fine.values[name], name
+    np.testing.assert_array_equal(coarse.contacts, fine.contacts)
+    # what the free stem still does, on a chain f times coarser: measured within 2.4e-4
+    for name in ("M_max", "w_mid_max"):
+        assert coarse.values[name] == pytest.approx(fine.values[name], rel=1e-3), name
+    if fine.status == "ok":
+        assert coarse.steps < fine.steps
+    # the hand-over excites the coarse chain's shear-rotation modes for a few ms (damped
+    # out): the residual peaks there, measured at most 1.7e-3 with f = 4, against the 1e-2
+    # that declares a run unstable
+    assert coarse.values["energy_residual"] < 2.5e-3
+
+
+def test_the_free_stem_that_deflects_most_after_the_escape_is_followed():
+    """On soft springs the largest deflection comes after the block has left (up to 1.4x
+    what the impact did); the coarse chain follows it to within 1e-3 of the fine one."""
+    case = Case(0.5758823822969722, 0.65, 5.0)
+    p = P.replace(supports="spring", k_support=1e6, c_support=6900.0)
+    fine = simulate_once(case, p)
+    escape = simulate_once(case, p.replace(free_stem="escape"))
+    for f in (2, 4):
+        coarse = simulate_once(case, p.replace(free_stem_coarsening=f))
+        assert coarse.w_mid_max == pytest.approx(fine.w_mid_max, rel=1e-3)
+        assert coarse.w_mid_max > 1.4 * escape.w_mid_max
+        assert coarse.steps < 0.6 * fine.steps
+
+
+def test_error_control_decides_as_on_the_fine_chain():
+    """Its estimate uses only what the escape decided, so every level, the estimate and the
+    reported dp_norm are the fine chain's."""
+    case = Case(0.5759, 0.20, 5.0)
+    a = controlled(case, ModelParams(), GroupRule(), 0.0, simulate_once)
+    b = controlled(case, ModelParams(free_stem_coarsening=4), GroupRule(), 0.0,
+                   simulate_once)
+    assert (b.N, b.dp_norm, b.dp_norm_error, b.dp_converged, b.zone, b.group) == \
+        (a.N, a.dp_norm, a.dp_norm_error, a.dp_converged, a.zone, a.group)
+    assert b.steps < a.steps
+
+
+def test_the_coarse_clock_starts_at_the_fine_run_next_step():
+    from kernel.layout import Carry
+    carry = Carry(*([0.0] * len(Carry._fields)))
+    c, n_steps = go_on(carry, 0.4, 1e-4, 2.0)
+    assert c.n_first == 1 and c.t_origin + 1 * 1e-4 == pytest.approx(0.4, abs=1e-15)
+    assert c.t_origin + n_steps * 1e-4 >= 2.0 > c.t_origin + (n_steps - 1) * 1e-4
+
+
+def test_the_series_go_on_at_the_coarse_step():
+    case = Case(0.5759, 0.20, 5.0)
+    p = P.replace(free_stem_coarsening=4, N=161)
+    r = simulate_once(case, p, series_dt=1e-3)
+    t = r.series["t"]
+    assert np.all(np.diff(t) > 0) and t[-1] == pytest.approx(r.values["t_end"], abs=2e-3)
+    assert r.series["F"][t > r.values["t_c"] + 1e-3].max() == 0.0
+
+
+@pytest.mark.parametrize("options, words", [
+    ({"free_stem_coarsening": 3}, "power of 2"),
+    ({"free_stem_coarsening": 0}, "power of 2"),
+    ({"free_stem_coarsening": 32, "N": 81}, "multiple of 64"),
+    ({"free_stem_coarsening": 4, "N": 13, "dp_tolerance": 0.0}, "at least 16"),
+])
+def test_a_coarsening_the_chain_cannot_take_is_refused(options, words):
+    with pytest.raises(ParameterError, match=words):
+        ModelParams(**options)
+
+
+def test_a_chain_that_does_not_nest_is_refused():
+    with pytest.raises(NotNested):
+        node_map(np.linspace(0.0, 5.0, 11), np.array([0.0, 1.25, 5.0]))
+    np.testing.assert_array_equal(node_map(np.linspace(0.0, 5.0, 11),
+                                           np.linspace(0.0, 5.0, 6)), [0, 2, 4, 6, 8, 10])
+
+
+def test_simulate_records_the_option():
+    r = simulate(Case(0.5759, 0.40, 5.0), ModelParams(free_stem_coarsening=2))
+    assert r.params.free_stem_coarsening == 2
