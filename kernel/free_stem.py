@@ -1,7 +1,7 @@
 """The free stem on a coarser chain: once the block has left for good, only M_max, the
 deflection under the load and the zone can still change (docs/model.md section 12
-(discretization)), so the run may go on on the nested chain with ``free_stem_coarsening``
-times fewer segments, and a step as much longer as its stability allows.
+(discretization)), so the run may go on on the nested chain of ``free_stem_nodes`` nodes,
+with a step as much longer as its stability allows.
 
 The fine run stops where the stop rule first shows the block cannot come back (a cut run,
 ``LoopInputs.cut_at`` = 1, which hands on its state after the drift: positions at x_{n+1},

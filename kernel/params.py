@@ -128,11 +128,12 @@ class ModelParams:
         1.0, "m", "graded chain: width of each band of equal spacing, from the load point out")
     grading_ratio: int = _opt(
         2, "1", "graded chain: largest segment length over the load point's (a power of 2)")
-    free_stem_coarsening: int = _opt(
-        1, "1", "once the block has left for good, follow the free stem on the nested chain "
-        "with this many times fewer segments (a power of 2; 1 = the same chain to the end): "
-        "that phase then costs about the square less; M_max, w_mid_max and the zone after "
-        "the escape are the coarser chain's")
+    free_stem_nodes: int = _opt(
+        0, "1", "once the block has left for good, follow the free stem on the nested chain "
+        "of this many nodes (N_free - 1 times a power of 2 must be N - 1), when the run has "
+        "more: that phase then costs about (N / N_free)^2 less, and M_max, w_mid_max and the "
+        "zone after the escape are the coarser chain's; 0 or 'off' = the run's own chain "
+        "to the end", off=0)
     residual_limit: float = _opt(
         1e-2, "1", "energy-balance residual (fraction of the impact energy) beyond which the "
         "case is declared 'unstable'")
@@ -252,6 +253,15 @@ def option_default(name: str, cls: type | None = None) -> Any:
     raise KeyError(name)
 
 
+def run_sizes(p: ModelParams) -> list[int]:
+    """The node counts of the runs that may be reported: N alone, or under error control
+    its levels N, 2(N - 1) + 1, ... <= N_max (kernel/refine.py)."""
+    out = [p.N]
+    while p.dp_tolerance > 0 and 2 * (out[-1] - 1) + 1 <= p.N_max:
+        out.append(2 * (out[-1] - 1) + 1)
+    return out
+
+
 def _validate(p: ModelParams) -> None:
     for f in dataclasses.fields(p):
         v = getattr(p, f.name)
@@ -297,14 +307,17 @@ def _validate(p: ModelParams) -> None:
             raise ParameterError(f"grading_width={p.grading_width!r}: must be > 0")
     if p.N < 3 or p.N % 2 == 0:
         raise ParameterError(f"N={p.N!r}: must be an odd integer >= 3 (a node at mid-span)")
-    f = p.free_stem_coarsening
-    if f < 1 or f & (f - 1):
-        raise ParameterError(f"free_stem_coarsening={f!r}: must be a power of 2 (1, 2, 4, ...) "
-                             "so that the coarse chain's nodes are nodes of the fine one")
-    if f > 1 and ((p.N - 1) % (2 * f) or (p.N - 1) // f < 4):
-        raise ParameterError(f"free_stem_coarsening={f!r}: N - 1 = {p.N - 1} must be a "
-                             f"multiple of {2 * f} and at least {4 * f}, so that the coarse "
-                             "chain keeps a node at mid-span and four segments")
+    n_free = p.free_stem_nodes
+    if n_free:
+        if n_free < 5 or n_free % 2 == 0:
+            raise ParameterError(f"free_stem_nodes={n_free!r}: must be an odd integer >= 5 "
+                                 "(a node at mid-span, four segments), or 0 (off)")
+        for N in run_sizes(p):
+            r = (N - 1) // (n_free - 1)
+            if N > n_free and ((N - 1) % (n_free - 1) or r & (r - 1)):
+                raise ParameterError(
+                    f"free_stem_nodes={n_free!r}: a run of N = {N} nodes cannot nest it "
+                    f"(N - 1 must be {n_free - 1} times a power of 2)")
     if p.N > 20001:
         raise ParameterError(f"N={p.N!r}: more than 20001 nodes is not supported")
     if p.dp_tolerance < 0:

@@ -60,7 +60,7 @@ from typing import Callable
 
 from .case import Case
 from .groups import GroupRule
-from .params import ModelParams
+from .params import ModelParams, run_sizes
 from .result import CaseResult
 
 ORDER = 2.0        # observed order of dp_norm in N: median 2.1 (benchmarks/results/reference.md)
@@ -129,10 +129,7 @@ def accepted(fine: CaseResult, est: float, p: ModelParams) -> bool:
 
 def levels(p: ModelParams) -> list[int]:
     """The resolutions error control may use for ``p``: N, 2(N-1)+1, ... <= N_max."""
-    out = [p.N]
-    while finer(out[-1]) <= p.N_max:
-        out.append(finer(out[-1]))
-    return out
+    return run_sizes(p)
 
 
 def controlled(case: Case, params: ModelParams, rule: GroupRule, series_dt: float,
@@ -145,8 +142,8 @@ def controlled(case: Case, params: ModelParams, rule: GroupRule, series_dt: floa
 
     def run(N: int, series: float = 0.0, cut_at: int = 0) -> CaseResult:
         # a companion ends at the escape: it has no free stem to follow on a coarser chain
-        # (and its N may have none)
-        fs = {"free_stem_coarsening": 1} if cut_at == 1 else {}
+        # (and its N may not nest one)
+        fs = {"free_stem_nodes": 0} if cut_at == 1 else {}
         return run_once(case, single.replace(N=N, **fs), rule, series, cut_at)
 
     todo = levels(params)

@@ -61,7 +61,7 @@ def simulate_once(case: Case, params: ModelParams = ModelParams(), rule: GroupRu
         warm_up()
     # the free stem on a coarser chain: the fine run stops at the escape (cut at the first
     # contact) and hands on, unless it is a run that was to be cut then anyway
-    coarsen = (params.free_stem_coarsening > 1 and params.free_stem == "settle"
+    coarsen = (0 < params.free_stem_nodes < params.N and params.free_stem == "settle"
                and params.early_stop)
     scene = build_scene(case, params, series_dt, 1 if coarsen else cut_at)
     stem = scene.stem
@@ -86,10 +86,9 @@ def simulate_once(case: Case, params: ModelParams = ModelParams(), rule: GroupRu
 def _free_stem_coarse(case, params, series_dt, scene, carry, lk, nd, contacts, series,
                       n_rec, out):
     """Go on from the fine run that stopped at the escape (``out`` says so) on the chain
-    with ``free_stem_coarsening`` times fewer segments, to the end of the run (free_stem.py).
+    of ``free_stem_nodes`` nodes, to the end of the run (free_stem.py).
     Fills ``out`` as one run would; returns (series rows, series)."""
-    f = params.free_stem_coarsening
-    coarse_p = params.replace(N=(params.N - 1) // f + 1, free_stem_coarsening=1)
+    coarse_p = params.replace(N=params.free_stem_nodes, free_stem_nodes=0, dp_tolerance=0.0)
     coarse = build_scene(case, coarse_p, series_dt, free=True)
     carry, links, nodes = coarse_state(scene.stem, coarse.stem, carry, lk, nd, scene.dt,
                                        params.bending == "elastic")

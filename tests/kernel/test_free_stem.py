@@ -1,4 +1,4 @@
-"""The free stem on a coarser chain (kernel/free_stem.py, option free_stem_coarsening).
+"""The free stem on a coarser chain (kernel/free_stem.py, option free_stem_nodes).
 
 A run cut at the escape hands its state on; handed on to the same chain, the two runs are
 the uncut run bit for bit, so the hand-over itself loses nothing.  On a coarser chain,
@@ -31,7 +31,7 @@ CASES = [
     (Case(0.6, 0.5, 10.0), {"supports": "spring", "k_support": 5e6, "c_support": 1e4}),
     (Case(0.5759, 0.40, 12.5), {"bending": "elastic"}),
     (Case(0.5759, 0.40, 12.5), {"spacing": "graded", "N": 161}),
-    (Case(0.5759, 0.40, 12.5), {"damping": "explicit", "N": 41}),
+    (Case(0.5759, 0.40, 12.5), {"damping": "explicit", "N": 161}),
 ]
 
 
@@ -67,7 +67,7 @@ def test_handing_on_to_the_same_chain_gives_the_uncut_run_bit_for_bit(case, opti
 def test_a_coarser_free_stem_keeps_what_the_escape_decided(case, options, f):
     p = P.replace(**options)
     fine = simulate_once(case, p)
-    coarse = simulate_once(case, p.replace(free_stem_coarsening=f))
+    coarse = simulate_once(case, p.replace(free_stem_nodes=(p.N - 1) // f + 1))
     assert (coarse.status, coarse.group, coarse.zone, coarse.n_contacts,
             coarse.rupture_contact, coarse.cut) == (fine.status, fine.group, fine.zone,
                                                     fine.n_contacts, fine.rupture_contact, 0)
@@ -94,7 +94,7 @@ def test_the_free_stem_that_deflects_most_after_the_escape_is_followed():
     fine = simulate_once(case, p)
     escape = simulate_once(case, p.replace(free_stem="escape"))
     for f in (2, 4):
-        coarse = simulate_once(case, p.replace(free_stem_coarsening=f))
+        coarse = simulate_once(case, p.replace(free_stem_nodes=(p.N - 1) // f + 1))
         assert coarse.w_mid_max == pytest.approx(fine.w_mid_max, rel=1e-3)
         assert coarse.w_mid_max > 1.4 * escape.w_mid_max
         assert coarse.steps < 0.6 * fine.steps
@@ -105,8 +105,7 @@ def test_error_control_decides_as_on_the_fine_chain():
     reported dp_norm are the fine chain's."""
     case = Case(0.5759, 0.20, 5.0)
     a = controlled(case, ModelParams(), GroupRule(), 0.0, simulate_once)
-    b = controlled(case, ModelParams(free_stem_coarsening=4), GroupRule(), 0.0,
-                   simulate_once)
+    b = controlled(case, ModelParams(free_stem_nodes=41), GroupRule(), 0.0, simulate_once)
     assert (b.N, b.dp_norm, b.dp_norm_error, b.dp_converged, b.zone, b.group) == \
         (a.N, a.dp_norm, a.dp_norm_error, a.dp_converged, a.zone, a.group)
     assert b.steps < a.steps
@@ -122,7 +121,7 @@ def test_the_coarse_clock_starts_at_the_fine_run_next_step():
 
 def test_the_series_go_on_at_the_coarse_step():
     case = Case(0.5759, 0.20, 5.0)
-    p = P.replace(free_stem_coarsening=4, N=161)
+    p = P.replace(free_stem_nodes=41, N=161)
     r = simulate_once(case, p, series_dt=1e-3)
     t = r.series["t"]
     assert np.all(np.diff(t) > 0) and t[-1] == pytest.approx(r.values["t_end"], abs=2e-3)
@@ -130,10 +129,12 @@ def test_the_series_go_on_at_the_coarse_step():
 
 
 @pytest.mark.parametrize("options, words", [
-    ({"free_stem_coarsening": 3}, "power of 2"),
-    ({"free_stem_coarsening": 0}, "power of 2"),
-    ({"free_stem_coarsening": 32, "N": 81}, "multiple of 64"),
-    ({"free_stem_coarsening": 4, "N": 13, "dp_tolerance": 0.0}, "at least 16"),
+    ({"free_stem_nodes": 40}, "odd integer"),
+    ({"free_stem_nodes": 3}, "odd integer"),
+    ({"free_stem_nodes": 31, "N": 81, "dp_tolerance": 0.0}, "times a power of 2"),
+    ({"free_stem_nodes": 61, "N": 81, "dp_tolerance": 0.0}, "times a power of 2"),
+    # under error control every level must nest it: 81 does not nest 61 (nor 161 ...)
+    ({"free_stem_nodes": 61}, "N = 81"),
 ])
 def test_a_coarsening_the_chain_cannot_take_is_refused(options, words):
     with pytest.raises(ParameterError, match=words):
@@ -148,5 +149,15 @@ def test_a_chain_that_does_not_nest_is_refused():
 
 
 def test_simulate_records_the_option():
-    r = simulate(Case(0.5759, 0.40, 5.0), ModelParams(free_stem_coarsening=2))
-    assert r.params.free_stem_coarsening == 2
+    r = simulate(Case(0.5759, 0.40, 5.0), ModelParams(free_stem_nodes=41))
+    assert r.params.free_stem_nodes == 41
+
+
+def test_a_run_no_larger_than_the_free_chain_keeps_its_own():
+    case = Case(0.5759, 0.20, 5.0)
+    a = simulate_once(case, P.replace(N=41))
+    b = simulate_once(case, P.replace(N=41, free_stem_nodes=41))
+    da, db = a.to_dict(), b.to_dict()
+    for d in (da, db):
+        d.pop("wall_time"), d.pop("options")
+    assert da == db
