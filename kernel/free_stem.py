@@ -6,18 +6,27 @@ with a step as much longer as its stability allows.
 The fine run stops where the stop rule first shows the block cannot come back (a cut run,
 ``LoopInputs.cut_at`` = 1, which hands on its state after the drift: positions at x_{n+1},
 velocities at v_{n+1/2}, the connections' moments and strains at x_n).  The coarse chain's
-nodes are fine nodes (the levels nest), so its state is carried over node by node (w,
-theta and their velocities) and connection by connection: a coarse connection spans
-whole fine ones, and takes their moment averaged over their lengths (the moment at its
-centre, for a moment linear along the span), the furthest envelope points either of them
-reached and whether either yielded; its rotation and shear strain are its own, from the
-node rotations and displacements at x_n, so the next step's increments are its own too.
+nodes are fine nodes (the levels nest), so its state is carried over node by node and
+connection by connection:
+  - displacements and their velocities: the fine ones at the coarse nodes;
+  - rotations and their velocities: the fine ones at the coarse nodes, changed as little as
+    possible (least squares) so that each coarse connection's shear strain, and its rate,
+    is the sum of its fine connections' (the same shear force).  Sampled as they are, the
+    rotations would put the trapezoid rule's error into the coarse shear strains, which then
+    ring at the chain's highest frequency (shear against rotary inertia) for a few ms: on
+    the default grid the energy residual reached 1.6e-3 that way, 6.3e-4 with the match;
+  - a coarse connection spans whole fine ones, and takes their moment averaged over their
+    lengths (the moment at its centre, for a moment linear along the span), the furthest
+    envelope points either of them reached and whether either yielded; its rotation and
+    shear strain at x_n are its own, so the next step's increments are its own too.
 
 Energy: the works go on adding up; the stem's kinetic energy jumps with the coarser mass
-lumping, and that jump is booked as ``E_shift`` in the energy balance, so the residual
-keeps measuring the integration error.  (The strain energy of the coarse state differs
-from the fine one as well; that difference is the handover's approximation, which the
-accuracy benchmarks measure on M_max, w_mid_max and the zone, not an integration error.)
+lumping and with the shortest waves the coarse chain cannot carry, and that jump is
+booked as ``E_shift`` in the energy balance.  The residual then measures the integration
+error plus the coarse chain's start from a state that is not quite its own (up to 1e-3 of
+E_in measured, against the 1e-2 that declares a run unstable).  The strain energy of the
+coarse state differs from the fine one too; that is the hand-over's approximation, which
+the accuracy benchmarks measure on M_max, w_mid_max and the zone.
 """
 from __future__ import annotations
 
@@ -44,6 +53,26 @@ def node_map(x_fine: np.ndarray, x_coarse: np.ndarray) -> np.ndarray:
     return idx
 
 
+def shear_matched(theta: np.ndarray, w: np.ndarray, s: np.ndarray, l: np.ndarray,
+                  nr: int) -> np.ndarray:
+    """The rotations closest to ``theta`` (least squares) that give each connection the
+    shear strain ``s`` [m] with displacements ``w``: w_{j+1} - w_j - l_j (theta_j +
+    theta_{j+1}) / 2 = s_j.  Rotations from index ``nr`` on are held (zero).  Works the
+    same on velocities (rates of w, theta and s)."""
+    na = len(l)
+    A = np.zeros((na, nr))
+    for j in range(na):
+        A[j, j] = 0.5 * l[j]
+        if j + 1 < nr:
+            A[j, j + 1] = 0.5 * l[j]
+    t0 = np.array(theta[:nr], dtype=float)
+    r = (w[1:] - w[:-1] - s) - A @ t0
+    out = np.array(theta, dtype=float)
+    out[:nr] = t0 + A.T @ np.linalg.solve(A @ A.T, r)
+    out[nr:] = 0.0
+    return out
+
+
 def kinetic_energy(node: np.ndarray, vw: np.ndarray, vth: np.ndarray) -> float:
     """Kinetic energy [J] (model share) of velocities ``vw``, ``vth`` on chain ``node``."""
     return float(0.5 * np.sum(node[Y.N_M] * vw * vw) + 0.5 * np.sum(node[Y.N_J] * vth * vth))
@@ -56,25 +85,32 @@ def coarse_state(fine, coarse, carry, lk, nd, h_f: float, elastic: bool):
     xf = fine.node[Y.N_X]
     xc = coarse.node[Y.N_X]
     idx = node_map(xf, xc)
+    if len(idx) == len(xf):
+        return carry, lk, nd         # the same chain: the state goes on as it is
     nn = len(xc)
     na = nn - 1
     nr = nn - 1 if coarse.half else nn
     conn = coarse.conn
     l = conn[Y.C_L]
 
-    w = nd.w[idx].copy()
-    th = nd.th[idx].copy()
-    vw = nd.vw[idx].copy()
-    vth = nd.vth[idx].copy()
-    vth_sync = nd.vth_sync[idx].copy()
-    if nr < nn:                     # the half model's mid-span rotation is held
-        vth[nr:] = 0.0
-        vth_sync[nr:] = 0.0
-    w_n = w - h_f * vw
-    th_n = th - h_f * vth
-
     starts = idx[:-1]
     lf = fine.conn[Y.C_L]
+    w = nd.w[idx].copy()
+    vw = nd.vw[idx].copy()
+    w_n = w - h_f * vw
+    # node rotations such that each coarse connection's shear strain is the sum of its fine
+    # connections' (the same shear force), and likewise its rate: the fine rotations
+    # sampled at the coarse nodes put the trapezoid rule's error, O(l^3 d3w/dx3), into the
+    # coarse shear strains, which then ring at the chain's highest (shear-rotation)
+    # frequency for some ms after the hand-over
+    th_n = shear_matched(nd.th[idx] - h_f * nd.vth[idx], w_n,
+                         np.add.reduceat(lk.s_prev, starts), l, nr)
+    vth = shear_matched(nd.vth[idx], vw, np.add.reduceat(
+        nd.vw[1:] - nd.vw[:-1] - 0.5 * lf * (nd.vth[:-1] + nd.vth[1:]), starts), l, nr)
+    th = th_n + h_f * vth
+    vth_sync = nd.vth_sync[idx] + (vth - nd.vth[idx])
+    if nr < nn:                     # the half model's mid-span rotation is held
+        vth_sync[nr:] = 0.0
     M = np.add.reduceat(lk.M * lf, starts) / np.add.reduceat(lf, starts)
     phi_prev = th_n[1:] - th_n[:-1]
     s_prev = w_n[1:] - w_n[:-1] - 0.5 * l * (th_n[:-1] + th_n[1:])
@@ -98,8 +134,14 @@ def coarse_state(fine, coarse, carry, lk, nd, h_f: float, elastic: bool):
                   e_rot=np.zeros(nn), rhs=np.zeros(nr), y_tri=np.zeros(nr),
                   ends=np.array([0, nn - 1]), v_old_ends=np.zeros(2),
                   fd_ends=nd.fd_ends.copy())
-    jump = (kinetic_energy(fine.node, nd.vw, nd.vth)
-            - kinetic_energy(coarse.node, vw, vth))
+    # the kinetic energies at t_n, from the centred velocities as the loop takes them: the
+    # fine chain's is the carry's; the coarse chain's from the same centred velocities at
+    # its nodes (translations: their magnitude from the fine run's e_kin, the sign of
+    # v_{n+1/2}).  What the coarse chain cannot carry (the fine chain's shortest waves) is
+    # booked here, not lost from the balance.
+    m_f = fine.node[Y.N_M]
+    vw_sync = np.sign(nd.vw) * np.sqrt(2.0 * nd.e_kin / np.where(m_f > 0, m_f, 1.0))
+    jump = carry.ke_stem - kinetic_energy(coarse.node, vw_sync[idx], vth_sync)
     return carry._replace(E_shift=carry.E_shift + jump), links, nodes
 
 

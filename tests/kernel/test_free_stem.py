@@ -1,7 +1,8 @@
 """The free stem on a coarser chain (kernel/free_stem.py, option free_stem_nodes).
 
 A run cut at the escape hands its state on; handed on to the same chain, the two runs are
-the uncut run bit for bit, so the hand-over itself loses nothing.  On a coarser chain,
+the uncut run bit for bit, so carrying the running state from one run to the next loses
+nothing.  On a coarser chain,
 what is final at the escape (dp_norm, the contacts, the energies) stays exactly the fine
 run's, and what the free stem still changes (M_max, w_mid_max, the zone) stays within
 a small fraction of the accuracy the reported runs have against the converged reference
@@ -80,10 +81,9 @@ def test_a_coarser_free_stem_keeps_what_the_escape_decided(case, options, f):
         assert coarse.values[name] == pytest.approx(fine.values[name], rel=1e-3), name
     if fine.status == "ok":
         assert coarse.steps < fine.steps
-    # the hand-over excites the coarse chain's shear-rotation modes for a few ms (damped
-    # out): the residual peaks there, measured at most 1.7e-3 with f = 4, against the 1e-2
-    # that declares a run unstable
-    assert coarse.values["energy_residual"] < 2.5e-3
+    # the coarse chain starts from a state not quite its own (free_stem.py): measured at
+    # most 9.6e-4 of E_in here, against the 1e-2 that declares a run unstable
+    assert coarse.values["energy_residual"] < 1.5e-3
 
 
 def test_the_free_stem_that_deflects_most_after_the_escape_is_followed():
