@@ -17,6 +17,8 @@ import numpy as np
 
 from .jit import kernel_njit
 
+u = np.uint64
+
 
 @kernel_njit
 def twisted_factors(diag, off):
@@ -72,35 +74,41 @@ def twisted_solve(f, lo, hi, rhs, y, x):
     p = f[1]
     c = f[2]
     nb = n - 1 - k                           # bottom rows; the top has k >= nb
+    # Every index is cast to unsigned (u): numba then skips its negative-index
+    # wraparound, a compare and select per access, which LLVM cannot drop here since it
+    # cannot prove n - 1 - j or k - j non-negative.  It is a third of the solve's
+    # instructions, on its two latency chains.
     yt = 0.0
     yb = 0.0
     for j in range(nb):
-        i = j
+        i = u(j)
         yt = rhs[i] * s[i] - p[i] * yt
         y[i] = yt
-        b = n - 1 - j
+        b = u(n - 1 - j)
         yb = rhs[b] * s[b] - p[b] * yb
         y[b] = yb
-    for i in range(nb, k):
+    for j in range(nb, k):
+        i = u(j)
         yt = rhs[i] * s[i] - p[i] * yt
         y[i] = yt
-    r = rhs[k]
+    km = u(k)
+    r = rhs[km]
     if k > 0:
         r -= lo * yt
     if k < n - 1:
         r -= hi * yb
-    xk = r * s[k]
-    x[k] = xk
+    xk = r * s[km]
+    x[km] = xk
     xt = xk
     xb = xk
     for j in range(1, nb + 1):
-        i = k - j
+        i = u(k - j)
         xt = y[i] - c[i] * xt
         x[i] = xt
-        b = k + j
+        b = u(k + j)
         xb = y[b] - c[b] * xb
         x[b] = xb
     for j in range(nb + 1, k + 1):
-        i = k - j
+        i = u(k - j)
         xt = y[i] - c[i] * xt
         x[i] = xt
