@@ -129,11 +129,11 @@ class ModelParams:
     grading_ratio: int = _opt(
         2, "1", "graded chain: largest segment length over the load point's (a power of 2)")
     free_stem_nodes: int = _opt(
-        0, "1", "once the block has left for good, follow the free stem on the nested chain "
-        "of this many nodes (N_free - 1 times a power of 2 must be N - 1), when the run has "
-        "more: that phase then costs about (N / N_free)^2 less, and M_max, w_mid_max and the "
-        "zone after the escape are the coarser chain's; 0 or 'off' = the run's own chain "
-        "to the end", off=0)
+        41, "1", "once the block has left for good, follow the free stem on the coarsest "
+        "nested chain (the run's with half the segments, half again, ...) that keeps at "
+        "least this many nodes: that phase then costs about (N / N_free)^2 less, and M_max, "
+        "w_mid_max and the zone after the escape are that chain's; 0 or 'off' = the run's "
+        "own chain to the end", off=0)
     residual_limit: float = _opt(
         1e-2, "1", "energy-balance residual (fraction of the impact energy) beyond which the "
         "case is declared 'unstable'")
@@ -229,6 +229,15 @@ class ModelParams:
         """The chain run: ``half`` or ``full`` (``symmetry`` resolved for this hit)."""
         return resolve_symmetry(self.symmetry, self.x_impact, self.L)
 
+    def free_chain_N(self, N: int) -> int:
+        """Nodes of the chain the free stem of an N-node run goes on with (N itself when no
+        coarser nested chain keeps ``free_stem_nodes`` nodes, or the option is off)."""
+        n = N
+        while self.free_stem_nodes and (n - 1) % 4 == 0 and (n - 1) // 2 + 1 >= \
+                self.free_stem_nodes:
+            n = (n - 1) // 2 + 1
+        return n
+
     @property
     def half_chain(self) -> bool:
         """Whether the symmetric half chain is run."""
@@ -251,15 +260,6 @@ def option_default(name: str, cls: type | None = None) -> Any:
         if f.name == name:
             return f.default
     raise KeyError(name)
-
-
-def run_sizes(p: ModelParams) -> list[int]:
-    """The node counts of the runs that may be reported: N alone, or under error control
-    its levels N, 2(N - 1) + 1, ... <= N_max (kernel/refine.py)."""
-    out = [p.N]
-    while p.dp_tolerance > 0 and 2 * (out[-1] - 1) + 1 <= p.N_max:
-        out.append(2 * (out[-1] - 1) + 1)
-    return out
 
 
 def _validate(p: ModelParams) -> None:
@@ -307,17 +307,9 @@ def _validate(p: ModelParams) -> None:
             raise ParameterError(f"grading_width={p.grading_width!r}: must be > 0")
     if p.N < 3 or p.N % 2 == 0:
         raise ParameterError(f"N={p.N!r}: must be an odd integer >= 3 (a node at mid-span)")
-    n_free = p.free_stem_nodes
-    if n_free:
-        if n_free < 5 or n_free % 2 == 0:
-            raise ParameterError(f"free_stem_nodes={n_free!r}: must be an odd integer >= 5 "
-                                 "(a node at mid-span, four segments), or 0 (off)")
-        for N in run_sizes(p):
-            r = (N - 1) // (n_free - 1)
-            if N > n_free and ((N - 1) % (n_free - 1) or r & (r - 1)):
-                raise ParameterError(
-                    f"free_stem_nodes={n_free!r}: a run of N = {N} nodes cannot nest it "
-                    f"(N - 1 must be {n_free - 1} times a power of 2)")
+    if p.free_stem_nodes and p.free_stem_nodes < 5:
+        raise ParameterError(f"free_stem_nodes={p.free_stem_nodes!r}: must be >= 5 (four "
+                             "segments), or 0 (off)")
     if p.N > 20001:
         raise ParameterError(f"N={p.N!r}: more than 20001 nodes is not supported")
     if p.dp_tolerance < 0:

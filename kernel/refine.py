@@ -60,7 +60,7 @@ from typing import Callable
 
 from .case import Case
 from .groups import GroupRule
-from .params import ModelParams, run_sizes
+from .params import ModelParams
 from .result import CaseResult
 
 ORDER = 2.0        # observed order of dp_norm in N: median 2.1 (benchmarks/results/reference.md)
@@ -129,7 +129,10 @@ def accepted(fine: CaseResult, est: float, p: ModelParams) -> bool:
 
 def levels(p: ModelParams) -> list[int]:
     """The resolutions error control may use for ``p``: N, 2(N-1)+1, ... <= N_max."""
-    return run_sizes(p)
+    out = [p.N]
+    while finer(out[-1]) <= p.N_max:
+        out.append(finer(out[-1]))
+    return out
 
 
 def controlled(case: Case, params: ModelParams, rule: GroupRule, series_dt: float,
@@ -141,10 +144,7 @@ def controlled(case: Case, params: ModelParams, rule: GroupRule, series_dt: floa
     single = params.replace(dp_tolerance=0.0)
 
     def run(N: int, series: float = 0.0, cut_at: int = 0) -> CaseResult:
-        # a companion ends at the escape: it has no free stem to follow on a coarser chain
-        # (and its N may not nest one)
-        fs = {"free_stem_nodes": 0} if cut_at == 1 else {}
-        return run_once(case, single.replace(N=N, **fs), rule, series, cut_at)
+        return run_once(case, single.replace(N=N), rule, series, cut_at)
 
     todo = levels(params)
 

@@ -61,7 +61,7 @@ def simulate_once(case: Case, params: ModelParams = ModelParams(), rule: GroupRu
         warm_up()
     # the free stem on a coarser chain: the fine run stops at the escape (cut at the first
     # contact) and hands on, unless it is a run that was to be cut then anyway
-    coarsen = (0 < params.free_stem_nodes < params.N and params.free_stem == "settle"
+    coarsen = (params.free_chain_N(params.N) < params.N and params.free_stem == "settle"
                and params.early_stop)
     scene = build_scene(case, params, series_dt, 1 if coarsen else cut_at)
     stem = scene.stem
@@ -86,9 +86,10 @@ def simulate_once(case: Case, params: ModelParams = ModelParams(), rule: GroupRu
 def _free_stem_coarse(case, params, series_dt, scene, carry, lk, nd, contacts, series,
                       n_rec, out):
     """Go on from the fine run that stopped at the escape (``out`` says so) on the chain
-    of ``free_stem_nodes`` nodes, to the end of the run (free_stem.py).
+    ``params.free_chain_N``, to the end of the run (free_stem.py).
     Fills ``out`` as one run would; returns (series rows, series)."""
-    coarse_p = params.replace(N=params.free_stem_nodes, free_stem_nodes=0, dp_tolerance=0.0)
+    coarse_p = params.replace(N=params.free_chain_N(params.N), free_stem_nodes=0,
+                              dp_tolerance=0.0)
     coarse = build_scene(case, coarse_p, series_dt, free=True)
     carry, links, nodes = coarse_state(scene.stem, coarse.stem, carry, lk, nd, scene.dt,
                                        params.bending == "elastic")
@@ -123,9 +124,22 @@ def warm_up() -> float:
     global _compiled
     t0 = time.perf_counter()
     scene = build_scene(Case(0.6, 0.6, 5.0), ModelParams(N=5, t_max=1e-3, dp_tolerance=0.0))
-    lean = loading_without_registries(integrate) if cache_is_filled() else \
-        contextlib.nullcontext()
-    with without_blas_probe(), lean:
-        integrate(scene.stem.conn, scene.stem.node, scene.inputs, *_buffers(scene, 1))
+    filled = cache_is_filled()
+
+    def lean(dispatcher):
+        return loading_without_registries(dispatcher) if filled else contextlib.nullcontext()
+
+    stem = scene.stem
+    with without_blas_probe():
+        with lean(integrate):
+            integrate(stem.conn, stem.node, scene.inputs, *_buffers(scene, 1))
+        # the free stem's hand-on and go-on, loaded (or compiled) now rather than in the
+        # first case that needs them
+        buffers = _buffers(scene, 1)
+        with lean(integrate_handing_on):
+            _, carry, lk, nd = integrate_handing_on(stem.conn, stem.node, scene.inputs,
+                                                    *buffers)
+        with lean(integrate_from):
+            integrate_from(stem.conn, stem.node, scene.inputs, carry, lk, nd, *buffers)
     _compiled = True
     return time.perf_counter() - t0

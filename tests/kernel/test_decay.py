@@ -33,7 +33,11 @@ E, NU, RHO_T, L = 9.2e9, 0.3, 1200.0, 10.0
 
 
 def assert_sane(r, residual=1e-4):
-    """Finite outputs, a decided case, a small energy residual (the hard cases' check)."""
+    """Finite outputs, a decided case, a small energy residual (the hard cases' check; a
+    run whose free stem went on on a coarser chain adds that chain's start, up to 1e-3
+    measured: free_stem.py)."""
+    if r.status == "ok" and r.params.free_chain_N(r.N) < r.N:
+        residual = max(residual, 1.5e-3)
     assert r.status in ("ok", "ruptured"), r.message
     ruptured = r.status == "ruptured"
     for name, v in r.values.items():
@@ -223,7 +227,8 @@ def test_energy_residual_second_order_with_a_decayed_shell(unloading):
 @pytest.mark.parametrize("case", [Case(0.575, 0.75, 5.0), Case(0.915, 0.575, 5.0),
                                   Case(1.175, 0.60, 5.0)], ids=str)
 def test_default_residual_small_with_a_decayed_shell(case):
-    r = simulate(case, DECAYED)
+    # the integration's residual, on one chain (see test_energy.test_default_residual_small)
+    r = simulate(case, DECAYED.replace(free_stem_nodes=0))
     assert r.status in ("ok", "ruptured")
     assert 0.0 < r.energy_residual < 1e-4
     # every reported term closes the balance
@@ -240,7 +245,9 @@ def test_default_residual_small_with_a_decayed_shell(case):
 ], ids=["rupture", "stiffest", "rd4", "longest"])
 def test_hard_cases_stay_finite_with_a_decayed_shell(case, options):
     d = 0.3 * case.D_t / 2                          # 30 % of the radius decayed
-    p = ModelParams(decay_depth=d, **options)
+    # on one chain: the dt^2 check below is of the integration's residual (a free stem on a
+    # coarser chain adds the hand-over's start, which no step size removes)
+    p = ModelParams(decay_depth=d, free_stem_nodes=0, **options)
     r = simulate(case, p)
     # The softer core lets the derived step grow (stiffest: 6.8e-5 s against 3.8e-5 s
     # undecayed) while the contact stays as stiff, so the O((omega dt)^2) residual of the

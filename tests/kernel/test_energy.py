@@ -43,7 +43,9 @@ def test_residual_second_order_in_dt(unloading):
 
 @pytest.mark.parametrize("case", REFERENCE, ids=lambda c: f"{c.D_b}-{c.D_t}")
 def test_default_residual_small(case):
-    r = simulate(case)
+    # the integration's residual, on one chain (the free stem on a coarser one adds the
+    # hand-over's start: tests/kernel/test_free_stem.py)
+    r = simulate(case, ModelParams(free_stem_nodes=0))
     print(f"{case}: residual {r.energy_residual:.2e}, status {r.status}, "
           f"{r.n_contacts} contact(s)")
     assert r.status == "ok"
@@ -62,7 +64,9 @@ SIGN_CASES = REFERENCE + [
 
 @pytest.mark.parametrize("case", SIGN_CASES, ids=lambda c: f"{c.D_b:.3f}-{c.D_t}-{c.v_in}")
 def test_energy_terms_signs_and_closure(case):
-    r = simulate(case, series_dt=1e-4)
+    # on one chain: the hand-over to a coarser free stem books an E_shift that the series'
+    # terms do not show (tests/kernel/test_free_stem.py)
+    r = simulate(case, ModelParams(free_stem_nodes=0), series_dt=1e-4)
     v = r.values
     m_b = 2800.0 * case.V_b
     E_in = 0.5 * m_b * case.v_in ** 2

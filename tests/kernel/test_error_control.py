@@ -38,7 +38,9 @@ def _count_runs(monkeypatch) -> list[int]:
 
 @pytest.mark.parametrize("case", [INTACT, BROKEN])
 def test_tolerance_off_is_the_single_run_of_before(case, monkeypatch):
-    p = ModelParams(N=81, dp_tolerance=parse_value(ModelParams, "dp_tolerance", "off"))
+    # the code before error control followed the free stem on the run's own chain
+    p = ModelParams(N=81, dp_tolerance=parse_value(ModelParams, "dp_tolerance", "off"),
+                    free_stem_nodes=0)
     assert p.dp_tolerance == 0.0
     calls = _count_runs(monkeypatch)
     r = simulate(case, p)

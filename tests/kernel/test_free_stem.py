@@ -21,7 +21,7 @@ from kernel.scene import build_scene
 
 from test_cut_runs import FINAL_AT_ESCAPE
 
-P = ModelParams(dp_tolerance=0.0)
+P = ModelParams(dp_tolerance=0.0, spacing="uniform")
 
 CASES = [
     (Case(0.5759, 0.40, 5.0), {}),                                # one contact
@@ -67,7 +67,7 @@ def test_handing_on_to_the_same_chain_gives_the_uncut_run_bit_for_bit(case, opti
 @pytest.mark.parametrize("case, options", CASES, ids=_ids)
 def test_a_coarser_free_stem_keeps_what_the_escape_decided(case, options, f):
     p = P.replace(**options)
-    fine = simulate_once(case, p)
+    fine = simulate_once(case, p.replace(free_stem_nodes=0))
     coarse = simulate_once(case, p.replace(free_stem_nodes=(p.N - 1) // f + 1))
     assert (coarse.status, coarse.group, coarse.zone, coarse.n_contacts,
             coarse.rupture_contact, coarse.cut) == (fine.status, fine.group, fine.zone,
@@ -91,7 +91,7 @@ def test_the_free_stem_that_deflects_most_after_the_escape_is_followed():
     what the impact did); the coarse chain follows it to within 1e-3 of the fine one."""
     case = Case(0.5758823822969722, 0.65, 5.0)
     p = P.replace(supports="spring", k_support=1e6, c_support=6900.0)
-    fine = simulate_once(case, p)
+    fine = simulate_once(case, p.replace(free_stem_nodes=0))
     escape = simulate_once(case, p.replace(free_stem="escape"))
     for f in (2, 4):
         coarse = simulate_once(case, p.replace(free_stem_nodes=(p.N - 1) // f + 1))
@@ -100,11 +100,28 @@ def test_the_free_stem_that_deflects_most_after_the_escape_is_followed():
         assert coarse.steps < 0.6 * fine.steps
 
 
+@pytest.mark.parametrize("N", [161, 321])
+def test_the_default_free_chain_follows_the_later_deflection(N):
+    """The defaults (graded chain, free stem on 41 nodes) against the run's own chain to
+    the end, where the free stem deflects most after the escape (soft springs) and on a
+    yielded multi-contact impact: within 1e-3."""
+    p = ModelParams(dp_tolerance=0.0, N=N)
+    for case, options in [(Case(0.5758823822969722, 0.65, 5.0),
+                           {"supports": "spring", "k_support": 1e6, "c_support": 6900.0}),
+                          (Case(0.5759, 0.20, 5.0), {})]:
+        q = p.replace(**options)
+        fine, coarse = simulate_once(case, q.replace(free_stem_nodes=0)), simulate_once(case, q)
+        assert coarse.zone == fine.zone and coarse.dp_norm == fine.dp_norm
+        for name in ("M_max", "w_mid_max"):
+            assert coarse.values[name] == pytest.approx(fine.values[name], rel=1e-3), name
+        assert coarse.steps < 0.7 * fine.steps
+
+
 def test_error_control_decides_as_on_the_fine_chain():
     """Its estimate uses only what the escape decided, so every level, the estimate and the
     reported dp_norm are the fine chain's."""
     case = Case(0.5759, 0.20, 5.0)
-    a = controlled(case, ModelParams(), GroupRule(), 0.0, simulate_once)
+    a = controlled(case, ModelParams(free_stem_nodes=0), GroupRule(), 0.0, simulate_once)
     b = controlled(case, ModelParams(free_stem_nodes=41), GroupRule(), 0.0, simulate_once)
     assert (b.N, b.dp_norm, b.dp_norm_error, b.dp_converged, b.zone, b.group) == \
         (a.N, a.dp_norm, a.dp_norm_error, a.dp_converged, a.zone, a.group)
@@ -128,17 +145,18 @@ def test_the_series_go_on_at_the_coarse_step():
     assert r.series["F"][t > r.values["t_c"] + 1e-3].max() == 0.0
 
 
-@pytest.mark.parametrize("options, words", [
-    ({"free_stem_nodes": 40}, "odd integer"),
-    ({"free_stem_nodes": 3}, "odd integer"),
-    ({"free_stem_nodes": 31, "N": 81, "dp_tolerance": 0.0}, "times a power of 2"),
-    ({"free_stem_nodes": 61, "N": 81, "dp_tolerance": 0.0}, "times a power of 2"),
-    # under error control every level must nest it: 81 does not nest 61 (nor 161 ...)
-    ({"free_stem_nodes": 61}, "N = 81"),
-])
-def test_a_coarsening_the_chain_cannot_take_is_refused(options, words):
-    with pytest.raises(ParameterError, match=words):
-        ModelParams(**options)
+def test_the_free_chain_is_the_coarsest_nested_one_keeping_the_nodes_asked_for():
+    p = ModelParams(free_stem_nodes=41)
+    assert [p.free_chain_N(N) for N in (21, 41, 81, 161, 321, 641, 101, 75)] == \
+        [21, 41, 41, 41, 41, 41, 51, 75]
+    assert ModelParams(free_stem_nodes=0).free_chain_N(321) == 321
+    assert ModelParams(free_stem_nodes=100).free_chain_N(641) == 161
+
+
+@pytest.mark.parametrize("value", [3, -1])
+def test_a_free_chain_of_fewer_than_four_segments_is_refused(value):
+    with pytest.raises(ParameterError, match="free_stem_nodes"):
+        ModelParams(free_stem_nodes=value)
 
 
 def test_a_chain_that_does_not_nest_is_refused():
@@ -155,7 +173,7 @@ def test_simulate_records_the_option():
 
 def test_a_run_no_larger_than_the_free_chain_keeps_its_own():
     case = Case(0.5759, 0.20, 5.0)
-    a = simulate_once(case, P.replace(N=41))
+    a = simulate_once(case, P.replace(N=41, free_stem_nodes=0))
     b = simulate_once(case, P.replace(N=41, free_stem_nodes=41))
     da, db = a.to_dict(), b.to_dict()
     for d in (da, db):

@@ -32,8 +32,11 @@ def assert_sane(r):
     assert r.F_max > 0 and r.alpha_max > 0 and r.w_mid_max > 0 and r.t_c > 0
     assert 0 < r.M_max <= r.M_Rupt
     # same bound as the reference cases: the derived step keeps the integration error
-    # (the residual is its measure, O((omega dt)^2)) at or below 1e-4 of E_in
-    assert r.energy_residual < 1e-4
+    # (the residual is its measure, O((omega dt)^2)) at or below 1e-4 of E_in; a run whose
+    # free stem went on on a coarser chain adds that chain's start (free_stem.py: up to
+    # 1e-3 measured)
+    handed_over = r.status == "ok" and r.params.free_chain_N(r.N) < r.N
+    assert r.energy_residual < (1.5e-3 if handed_over else 1e-4)
     assert np.all(np.isfinite(r.contacts[:, :5]))
 
 

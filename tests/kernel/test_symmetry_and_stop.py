@@ -73,6 +73,10 @@ def test_half_model_equals_full_model(case, options):
             continue
         atol = 1e-9 * E_in if name in ENERGIES else 1e-9 * case.v_in if name in VELOCITIES \
             else 0.0
+        if name == "energy_residual":
+            # in units of E_in, a near-cancelling difference too (and the free stem's
+            # hand-over books its kinetic-energy jump summed over each model's own nodes)
+            atol = 1e-9
         assert fv == pytest.approx(hv, rel=1e-8, abs=atol), name
         if name not in ("W_plastic", "energy_residual") and hv != 0.0:
             worst = max(worst, abs(fv / hv - 1.0))
@@ -108,11 +112,14 @@ NOT_PHYSICS = {"t_end", "steps", "wall_time", "energy_residual"}
 
 @pytest.mark.parametrize("case", STOP_CASES, ids=lambda c: f"{c.D_b:.3f}-{c.D_t}-{c.v_in}")
 def test_early_stop_changes_no_output(case):
-    a = simulate(case)                                    # early stop (default t_max 2 s)
+    # the rule on one chain to the end (the free stem on a coarser chain follows it the same
+    # way, tests/kernel/test_free_stem.py; without the early stop it stays on the run's own)
+    p = ModelParams(free_stem_nodes=0)
+    a = simulate(case, p)                                 # early stop (default t_max 2 s)
     # no early stop, over twice the default cap: on thin stems the settle time (the third
     # mode's decay) brings the early stop close to 2 s, so the longer run also checks that
     # nothing happens after the default cap
-    b = simulate(case, ModelParams(early_stop=False, t_max=4.0))
+    b = simulate(case, p.replace(early_stop=False, t_max=4.0))
     assert a.status == "ok" and a.t_end < 0.6 * b.t_end
     assert b.t_end == pytest.approx(4.0, abs=2 * b.dt)
     # Exact equality: both runs take the same floating-point operations up to the early
@@ -134,8 +141,8 @@ def test_early_stop_changes_no_output_without_damping():
     either.  The stop rule's part (2) argues from the damping of the higher modes; without
     it the free stem's modes beat and |M| reaches new maxima after the stop."""
     case = Case(grid_D_b(0), 0.50, 5.0)
-    a = simulate(case, ModelParams(beta=0.0))
-    b = simulate(case, ModelParams(beta=0.0, early_stop=False))
+    a = simulate(case, ModelParams(beta=0.0, free_stem_nodes=0))
+    b = simulate(case, ModelParams(beta=0.0, free_stem_nodes=0, early_stop=False))
     assert a.status == b.status == "ok" and a.n_contacts == b.n_contacts
     np.testing.assert_array_equal(a.contacts, b.contacts)
     assert (a.M_max, a.w_mid_max) == (b.M_max, b.w_mid_max)

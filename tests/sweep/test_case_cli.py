@@ -50,8 +50,11 @@ def test_series_file_has_units_and_long_names(tmp_path):
         for name, var in ds.variables.items():
             assert var.attrs.get("units") and var.attrs.get("long_name"), name
         t = ds["time"].values
-        assert np.all(np.diff(t) > 0) and np.allclose(np.diff(t), np.diff(t)[0])
-        assert np.diff(t)[0] == pytest.approx(2e-4, rel=0.5)
+        # sampled every whole number of steps near 2e-4 s: the fine chain's, then (once the
+        # block has left for good) the free stem's coarser chain's, one gap between
+        dt = np.diff(t)
+        assert np.all(dt > 0.5 * 2e-4) and np.all(dt < 2 * 2e-4)
+        assert len(np.unique(np.round(dt / dt[0], 9))) <= 3
         # the contact force is positive only where alpha > 0
         assert np.all(ds["F"].values[ds["alpha"].values <= 0] == 0)
         assert ds.attrs["option_N"] == ModelParams().N and ds.attrs["status"] == "ok"
