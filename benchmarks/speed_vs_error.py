@@ -209,17 +209,27 @@ def figure(results, path: Path, title: str) -> None:
               ("first_p99", TARGET_RUPT_P99, "p99 absolute dp_norm error,\nfirst-contact "
                "ruptures"))
     style = {"fixed N": ("s", "C0", "error control off, fixed N"),
-             "tolerance": ("o", "C3", "error control, dp_tolerance")}
+             "tolerance": ("o", "C3", "error control, dp_tolerance"),
+             "other": ("D", "C2", "error control, other discretizations (--with)")}
+
+    def family(st) -> str:
+        # a setting that changes more than the tolerance is a point of its own, not a
+        # point of the tolerance's curve
+        if st.family == "tolerance" and any(k != "dp_tolerance" for k, _ in st.overrides):
+            return "other"
+        return st.family
+
     for ax, (key, target, ylabel) in zip(axes, panels):
         for fam, (m, c, lab) in style.items():
             pts = [(s["grid"]["per_case"] * 1e3, max(s["grid"][key], 1e-6), st)
-                   for st, s in results if st.family == fam
+                   for st, s in results if family(st) == fam
                    and math.isfinite(s["grid"][key])]
             if not pts:
                 continue
             pts.sort(key=lambda q: q[0])
-            ax.loglog([q[0] for q in pts], [q[1] for q in pts], m + "-", color=c, ms=6,
-                      lw=0.8, label=lab)
+            ax.loglog([q[0] for q in pts], [q[1] for q in pts], m + ("" if fam == "other"
+                                                                     else "-"),
+                      color=c, ms=6, lw=0.8, label=lab)
             for x, y, st in pts:
                 text = st.label.replace(" (605acad default)", "*").replace(" (default)", "*")
                 ax.annotate(text.replace("off, ", ""), (x, y), textcoords="offset points",
