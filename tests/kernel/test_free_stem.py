@@ -19,7 +19,7 @@ from kernel.refine import controlled
 from kernel.run import _buffers, simulate, simulate_once
 from kernel.scene import build_scene
 
-from test_cut_runs import FINAL_AT_ESCAPE
+from test_cut_runs import FINAL_AT_ESCAPE, _ids
 
 P = ModelParams(dp_tolerance=0.0, spacing="uniform")
 
@@ -34,11 +34,6 @@ CASES = [
     (Case(0.5759, 0.40, 12.5), {"spacing": "graded", "N": 161}),
     (Case(0.5759, 0.40, 12.5), {"damping": "explicit", "N": 161}),
 ]
-
-
-def _ids(x):
-    return f"{x.D_b:.3f}-{x.D_t}-{x.v_in}" if isinstance(x, Case) else \
-        "-".join(f"{k}={v}" for k, v in x.items()) or "default"
 
 
 @pytest.mark.parametrize("case, options", CASES, ids=_ids)
