@@ -63,17 +63,18 @@ def props(conn):
                  conn[Y.C_ME], conn[Y.C_MR], conn[Y.C_CD], conn[Y.C_X])
 
 
-@phase_njit
-def new_links(pr, elastic):
-    """The state of unloaded connections: M = 0, both envelope points at M_Elast."""
-    na = pr.l.shape[0]
-    pk_pos = pr.me.copy()
-    pk_neg = pr.me.copy()
+def new_links(conn, elastic: bool) -> Links:
+    """The state of unloaded connections of ``conn`` (N_CONN_ROWS, n_conn): M = 0, both
+    envelope points at M_Elast (numpy, made once per run; the envelope *is* the envelope
+    points' arrays, unless the bending is elastic)."""
+    na = conn.shape[1]
+    pk_pos = conn[Y.C_ME].copy()
+    pk_neg = conn[Y.C_ME].copy()
     inf = np.full(na, math.inf)
     return Links(np.zeros(na), np.zeros(na), np.zeros(na), np.zeros(na), np.zeros(na),
-                 np.zeros(na), pk_pos, pk_neg, np.zeros(na, dtype=np.bool_), pr.ke.copy(),
-                 inf if elastic else pk_pos, inf if elastic else pk_neg,
-                 inf if elastic else pr.mr.copy(),
+                 np.zeros(na), pk_pos, pk_neg, np.zeros(na, dtype=np.bool_),
+                 conn[Y.C_KE].copy(), inf if elastic else pk_pos, inf if elastic else pk_neg,
+                 inf.copy() if elastic else conn[Y.C_MR].copy(),
                  np.zeros(na + 2), np.zeros(na + 2), np.zeros(na + 2),
                  np.zeros(na), np.zeros(na), np.zeros(na))
 

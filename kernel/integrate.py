@@ -33,7 +33,7 @@ from . import layout as Y
 from .connections import (bend_exact, bend_trial, damping_work, new_links, props,
                           recoverable_energy, shear_and_end_forces)
 from .contact import close_record, contact_step, open_record
-from .energy import Energies, add_step_terms, no_energies, residual
+from .energy import Energies, add_step_terms, residual
 from .jit import kernel_njit, loop_njit, phase_njit
 from .motion import (commit_rotations, drift, kick_rotations_centred, kick_rotations_lagged,
                      kick_translations, new_nodes, rotation_system)
@@ -66,17 +66,16 @@ def write_series_row(row, t, scale, F, alpha, y_b, vb, w_load, v_load, m_conn, W
     row[Y.S_W_SUPP] = scale * W_supp
 
 
-@phase_njit
-def rest(v_in):
+def rest(v_in: float) -> Y.Carry:
     """The running state of a fresh run: the stem at rest, the block arriving at ``v_in``
     [m/s] (v_{-1/2}; F = 0 at t = 0), nothing counted yet."""
-    e0 = no_energies()
-    return Y.Carry(0.0, 0, 0.0, v_in, v_in, v_in, 0.0, 0.0, 0.0, False, 0.0, 0.0, 0.0, 0.0,
+    v = float(v_in)
+    e0 = Energies(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    return Y.Carry(0.0, 0, 0.0, v, v, v, 0.0, 0.0, 0.0, False, 0.0, 0.0, 0.0, 0.0,
                    0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
                    0.0, math.nan, 0.0, 0.0, math.nan, math.inf, math.nan, e0, e0)
 
 
-@kernel_njit
 def integrate(conn, node, inp, contacts, series, out):
     """Simulate one impact.
 
@@ -84,19 +83,19 @@ def integrate(conn, node, inp, contacts, series, out):
     ``inp``: its ``LoopInputs``.  Fills ``contacts`` (max_contacts, N_CONTACT_FIELDS),
     ``series`` (n_rec, N_SERIES) when ``inp.rec_every`` > 0, and ``out`` (N_OUT,).  Returns
     the number of series rows written.  Forces and energies written out are full-stem values.
-    The work arrays are made here and owned here for the whole run; ``steps`` runs it.
     """
     return integrate_handing_on(conn, node, inp, contacts, series, out)[0]
 
 
-@kernel_njit
 def integrate_handing_on(conn, node, inp, contacts, series, out):
     """``integrate``, also giving what a cut run hands on (free_stem.py): returns (rows
-    written, the final ``layout.Carry``, the connections' ``Links``, the nodes' ``Nodes``)."""
+    written, the final ``layout.Carry``, the connections' ``Links``, the nodes' ``Nodes``).
+    The work arrays are made here (numpy) for the whole run, and ``integrate_from`` runs it
+    from rest: the one compiled entry point (each one links its own copy of the loop, which
+    LLVM optimizes again: 7 s of the cold compile apiece)."""
     nn = node.shape[1]
     nr = nn - 1 if inp.half else nn      # free rotations: 0 .. nr-1 (mid-span held in half)
-    pr = props(conn)
-    lk = new_links(pr, inp.elastic)
+    lk = new_links(conn, inp.elastic)
     nd = new_nodes(nn, nr)
     n_rec, carry = integrate_from(conn, node, inp, rest(inp.v_in), lk, nd, contacts, series,
                                   out)

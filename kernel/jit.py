@@ -87,7 +87,7 @@ _CACHE_DIR = str(cache_dir())
 
 
 #: the loop's entry points called from Python (integrate.py), each cached on its own
-ENTRY_POINTS = ("integrate", "integrate_handing_on", "integrate_from")
+ENTRY_POINTS = ("integrate_from",)
 
 
 def cache_is_filled() -> bool:

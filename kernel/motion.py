@@ -39,9 +39,8 @@ Nodes = namedtuple("Nodes", (
 ))
 
 
-@phase_njit
-def new_nodes(nn, nr):
-    """A chain of ``nn`` nodes, ``nr`` of them with a free rotation, at rest."""
+def new_nodes(nn: int, nr: int) -> Nodes:
+    """A chain of ``nn`` nodes, ``nr`` of them with a free rotation, at rest (numpy)."""
     return Nodes(np.zeros(nn), np.zeros(nn), np.zeros(nn), np.zeros(nn), np.zeros(nn),
                  np.zeros(nn), np.zeros(nn + 2), np.zeros(nn), np.zeros(nn), np.zeros(nn),
                  np.zeros(nr), np.zeros(nr), np.array([0, nn - 1]), np.zeros(2), np.zeros(2))

@@ -131,15 +131,12 @@ def warm_up() -> float:
 
     stem = scene.stem
     with without_blas_probe():
-        with lean(integrate):
-            integrate(stem.conn, stem.node, scene.inputs, *_buffers(scene, 1))
-        # the free stem's hand-on and go-on, loaded (or compiled) now rather than in the
-        # first case that needs them
+        # a run, and the free stem's go-on from its state, loaded (or compiled) now rather
+        # than in the first case that needs them
         buffers = _buffers(scene, 1)
-        with lean(integrate_handing_on):
+        with lean(integrate_from):
             _, carry, lk, nd = integrate_handing_on(stem.conn, stem.node, scene.inputs,
                                                     *buffers)
-        with lean(integrate_from):
-            integrate_from(stem.conn, stem.node, scene.inputs, carry, lk, nd, *buffers)
+        integrate_from(stem.conn, stem.node, scene.inputs, carry, lk, nd, *buffers)
     _compiled = True
     return time.perf_counter() - t0
