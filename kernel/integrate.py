@@ -92,7 +92,7 @@ def integrate_handing_on(conn, node, inp, contacts, series, out):
     written, the final ``layout.Carry``, the connections' ``Links``, the nodes' ``Nodes``).
     The work arrays are made here (numpy) for the whole run, and ``integrate_from`` runs it
     from rest: the one compiled entry point (each one links its own copy of the loop, which
-    LLVM optimizes again: 7 s of the cold compile apiece)."""
+    LLVM optimizes again: about 6 s of the cold compile apiece)."""
     nn = node.shape[1]
     nr = nn - 1 if inp.half else nn      # free rotations: 0 .. nr-1 (mid-span held in half)
     lk = new_links(conn, inp.elastic)
