@@ -35,8 +35,8 @@ import math
 import numpy as np
 
 from . import layout as Y
-from .connections import Links
-from .motion import Nodes
+from .connections import new_links
+from .motion import new_nodes
 
 
 class NotNested(ValueError):
@@ -88,7 +88,6 @@ def coarse_state(fine, coarse, carry, lk, nd, h_f: float, elastic: bool):
     if len(idx) == len(xf):
         return carry, lk, nd         # the same chain: the state goes on as it is
     nn = len(xc)
-    na = nn - 1
     nr = nn - 1 if coarse.half else nn
     conn = coarse.conn
     l = conn[Y.C_L]
@@ -115,25 +114,26 @@ def coarse_state(fine, coarse, carry, lk, nd, h_f: float, elastic: bool):
     phi_prev = th_n[1:] - th_n[:-1]
     s_prev = w_n[1:] - w_n[:-1] - 0.5 * l * (th_n[:-1] + th_n[1:])
     md_prev = conn[Y.C_CD] * (vth_sync[1:] - vth_sync[:-1])
-    pk_pos = np.maximum.reduceat(lk.pk_pos, starts)
-    pk_neg = np.maximum.reduceat(lk.pk_neg, starts)
-    yielded = np.logical_or.reduceat(lk.yielded, starts)
-    k_next = np.where(yielded, conn[Y.C_KU], conn[Y.C_KE])
-    inf = np.full(na, math.inf)
-    links = Links(phi_prev=phi_prev, dphi=np.zeros(na), s_prev=s_prev, M=M,
-                  m_old=M.copy(), md_prev=md_prev, pk_pos=pk_pos, pk_neg=pk_neg,
-                  yielded=yielded, k_next=k_next,
-                  env_pos=inf if elastic else pk_pos, env_neg=inf if elastic else pk_neg,
-                  rupt_lim=inf.copy() if elastic else conn[Y.C_MR].copy(),
-                  t_pad=np.zeros(na + 2), mi_pad=np.zeros(na + 2), mj_pad=np.zeros(na + 2),
-                  e_bend=np.zeros(na), e_shear=np.zeros(na), e_damp=np.zeros(na))
-    vth_pad = np.zeros(nn + 2)
-    vth_pad[1:nr + 1] = vth[:nr]
-    nodes = Nodes(w=w, th=th, vw=vw, vth=vth, vth_new=np.zeros(nn), vth_sync=vth_sync,
-                  vth_pad=vth_pad, th_rest=np.zeros(nn), e_kin=np.zeros(nn),
-                  e_rot=np.zeros(nn), rhs=np.zeros(nr), y_tri=np.zeros(nr),
-                  ends=np.array([0, nn - 1]), v_old_ends=np.zeros(2),
-                  fd_ends=nd.fd_ends.copy())
+    # the coarse chain's arrays as a fresh run makes them (the envelope sharing the envelope
+    # points' arrays), then the carried state written into them
+    links = new_links(conn, elastic)
+    links.phi_prev[:] = phi_prev
+    links.s_prev[:] = s_prev
+    links.M[:] = M
+    links.m_old[:] = M
+    links.md_prev[:] = md_prev
+    links.pk_pos[:] = np.maximum.reduceat(lk.pk_pos, starts)
+    links.pk_neg[:] = np.maximum.reduceat(lk.pk_neg, starts)
+    links.yielded[:] = np.logical_or.reduceat(lk.yielded, starts)
+    links.k_next[:] = np.where(links.yielded, conn[Y.C_KU], conn[Y.C_KE])
+    nodes = new_nodes(nn, nr)
+    nodes.w[:] = w
+    nodes.th[:] = th
+    nodes.vw[:] = vw
+    nodes.vth[:] = vth
+    nodes.vth_sync[:] = vth_sync
+    nodes.vth_pad[1:nr + 1] = vth[:nr]
+    nodes.fd_ends[:] = nd.fd_ends
     # the kinetic energies at t_n, from the centred velocities as the loop takes them: the
     # fine chain's is the carry's; the coarse chain's from the same centred velocities at
     # its nodes (translations: their magnitude from the fine run's e_kin, the sign of
