@@ -86,15 +86,11 @@ def cache_dir() -> Path:
 _CACHE_DIR = str(cache_dir())
 
 
-#: the loop's entry points called from Python (integrate.py), each cached on its own
-ENTRY_POINTS = ("integrate_from",)
-
-
 def cache_is_filled() -> bool:
-    """Whether this kernel version's compiled loop is in the cache already, every entry
-    point of it (then every process only loads them, and several may do so at once)."""
-    return all(any(Path(_CACHE_DIR).glob(f"*/integrate.{name}-*.nbi"))
-               for name in ENTRY_POINTS)
+    """Whether this kernel version's compiled loop (``integrate.integrate_from``, its one
+    entry point) is in the cache already (then every process only loads it, and several
+    may do so at once)."""
+    return any(Path(_CACHE_DIR).glob("*/integrate.integrate_from-*.nbi"))
 
 
 def kernel_njit(fn):
@@ -170,7 +166,6 @@ def loading_without_registries(dispatcher):
     runtime (NRT: the kernel allocates its work arrays).  So the first refresh of the
     context inside this block initializes the runtime alone, and removes itself: any later
     refresh, such as a compile after a cache miss, is numba's own and loads everything.
-    One block per cached function loaded (the runtime starts once).
     The loaded code is the same machine code either way (the test suite compares results
     with a process that loaded it the plain way)."""
     ctx = dispatcher.targetctx

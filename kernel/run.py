@@ -124,19 +124,9 @@ def warm_up() -> float:
     global _compiled
     t0 = time.perf_counter()
     scene = build_scene(Case(0.6, 0.6, 5.0), ModelParams(N=5, t_max=1e-3, dp_tolerance=0.0))
-    filled = cache_is_filled()
-
-    def lean(dispatcher):
-        return loading_without_registries(dispatcher) if filled else contextlib.nullcontext()
-
-    stem = scene.stem
-    with without_blas_probe():
-        # a run, and the free stem's go-on from its state, loaded (or compiled) now rather
-        # than in the first case that needs them
-        buffers = _buffers(scene, 1)
-        with lean(integrate_from):
-            _, carry, lk, nd = integrate_handing_on(stem.conn, stem.node, scene.inputs,
-                                                    *buffers)
-        integrate_from(stem.conn, stem.node, scene.inputs, carry, lk, nd, *buffers)
+    lean = loading_without_registries(integrate_from) if cache_is_filled() else \
+        contextlib.nullcontext()
+    with without_blas_probe(), lean:
+        integrate(scene.stem.conn, scene.stem.node, scene.inputs, *_buffers(scene, 1))
     _compiled = True
     return time.perf_counter() - t0
