@@ -38,24 +38,28 @@ CASES = [
 
 @pytest.mark.parametrize("case, options", CASES, ids=_ids)
 def test_handing_on_to_the_same_chain_gives_the_uncut_run_bit_for_bit(case, options):
+    # with time series too: after the hand-over nothing but the series ties the state to
+    # its instant (a run that went on one step off would end with the same outputs)
     p = P.replace(**options)
-    whole = build_scene(case, p)
+    whole = build_scene(case, p, 1e-3)
     c1, s1, o1 = _buffers(whole, p.max_contacts)
-    integrate(whole.stem.conn, whole.stem.node, whole.inputs, c1, s1, o1)
+    n1 = integrate(whole.stem.conn, whole.stem.node, whole.inputs, c1, s1, o1)
 
-    cut = build_scene(case, p, 0.0, 1)
+    cut = build_scene(case, p, 1e-3, 1)
     c2, s2, o2 = _buffers(cut, p.max_contacts)
-    _, carry, links, nodes = integrate_handing_on(cut.stem.conn, cut.stem.node, cut.inputs,
-                                                  c2, s2, o2)
+    n2, carry, links, nodes = integrate_handing_on(cut.stem.conn, cut.stem.node, cut.inputs,
+                                                   c2, s2, o2)
     assert o2[Y.O_CUT] == 1.0 and o2[Y.O_STEPS] < o1[Y.O_STEPS]
     carry, links, nodes = coarse_state(cut.stem, cut.stem, carry, links, nodes, cut.dt,
                                        p.bending == "elastic")
     assert carry.E_shift == 0.0
     # on the same chain the clock goes on as it was (the carry's next n)
-    integrate_from(cut.stem.conn, cut.stem.node, cut.inputs._replace(cut_at=0), carry, links,
-                   nodes, c2, s2, o2)
+    n2 += integrate_from(cut.stem.conn, cut.stem.node, cut.inputs._replace(cut_at=0), carry,
+                         links, nodes, c2, s2[n2:], o2)[0]
     np.testing.assert_array_equal(o2, o1)
     np.testing.assert_array_equal(c2, c1)
+    assert n2 == n1
+    np.testing.assert_array_equal(s2[:n2], s1[:n1])
 
 
 @pytest.mark.parametrize("f", [2, 4])
