@@ -17,6 +17,8 @@ each side ``pk_pos``, ``pk_neg`` [N m] (both start at M_Elast: the elastic limit
 The damping moment is not part of this state (docs/model.md: M_max, the damage zone and the
 rupture test use this elasto-plastic M).
 """
+import numpy as np
+
 from .jit import kernel_njit
 
 
@@ -44,3 +46,14 @@ def bending_step(M, dphi, k_e, k_nl, k_u, pk_pos, pk_neg, yielded):
     out = up | down
     return (m_env if out else trial, m_env if up else pk_pos,
             -m_env if (down and not up) else pk_neg, yielded | out)
+
+
+@kernel_njit
+def stiffest_slopes(k_e, k_u):
+    """The steepest slope [N m/rad] any branch of the law can take, per connection: k_Elast
+    or k_Unld (k_NL is never steeper than either).  It bounds the explicit step
+    (stepsize.py) and is the implicit bending term's coefficient (motion.py)."""
+    out = np.empty(k_e.shape[0])
+    for a in range(k_e.shape[0]):
+        out[a] = k_e[a] if k_e[a] >= k_u[a] else k_u[a]
+    return out

@@ -35,8 +35,9 @@ from .connections import (bend_exact, bend_trial, damping_work, new_links, props
 from .contact import close_record, contact_step, open_record
 from .energy import Energies, add_step_terms, residual
 from .jit import kernel_njit, loop_njit, phase_njit
-from .motion import (commit_rotations, drift, kick_rotations_centred, kick_rotations_lagged,
-                     kick_translations, new_nodes, rotation_system)
+from .bending import stiffest_slopes
+from .motion import (commit_rotations, drift, implicit_bending_energy, kick_rotations_centred,
+                     kick_rotations_lagged, kick_translations, new_nodes, rotation_system)
 from .peaks import (connection_peaks, lerp, load_point_moment, new_peak, no_rupture,
                     rupture_candidate, rupture_fraction)
 from .stop_rule import CHECK_EVERY, block_gone
@@ -109,15 +110,16 @@ def integrate_from(conn, node, inp, carry, lk, nd, contacts, series, out):
     nn = node.shape[1]
     nr = nn - 1 if inp.half else nn
     pr = props(conn)
-    hc_pad, tri, tri_lo, tri_hi = rotation_system(node[Y.N_J], pr.cd, nr, inp.dt,
-                                                  inp.centred_damping)
-    return steps(conn, node, inp, pr, lk, nd, hc_pad, tri, tri_lo, tri_hi, carry, contacts,
-                 series, out)
+    hc_pad, hr_pad, hb_pad, tri, tri_lo, tri_hi = rotation_system(
+        node[Y.N_J], pr.cd, stiffest_slopes(pr.ke, pr.ku), nr, inp.dt, inp.centred_damping,
+        inp.implicit_bending)
+    return steps(conn, node, inp, pr, lk, nd, hr_pad, hb_pad, tri, tri_lo, tri_hi, carry,
+                 contacts, series, out)
 
 
 @loop_njit
-def steps(conn, node, inp, pr, lk, nd, hc_pad, tri, tri_lo, tri_hi, c0, contacts, series,
-          out):
+def steps(conn, node, inp, pr, lk, nd, hr_pad, hb_pad, tri, tri_lo, tri_hi, c0, contacts,
+          series, out):
     """The time loop of ``integrate`` on its arrays: ``pr`` the connections' properties,
     ``lk`` their state, ``nd`` the nodes' state, the factored rotation system, from the
     running state ``c0`` (layout.Carry).  Returns (rows written, the final Carry)."""
@@ -245,11 +247,12 @@ def steps(conn, node, inp, pr, lk, nd, hc_pad, tri, tri_lo, tri_hi, c0, contacts
                                         inp.s_support, h, fd_ends, W_dashpot)
         W_supp = E_stored + W_dashpot
         if inp.centred_damping:
-            kick_rotations_centred(vth_pad, vth_new, mi_pad, mj_pad, J, hc_pad, tri, tri_lo,
+            kick_rotations_centred(vth_pad, vth_new, mi_pad, mj_pad, J, hr_pad, tri, tri_lo,
                                    tri_hi, rhs, y_tri, h, nr)
         else:
             kick_rotations_lagged(vth, vth_new, mi_pad, mj_pad, J, cd, h, nr)
         commit_rotations(vth, vth_new, vth_pad, vth_sync, e_rot, J, nr)
+        E_held = implicit_bending_energy(vth_pad, hb_pad) if inp.implicit_bending else 0.0
 
         # ---- energy: this step's works into the running sums
         damping_work(vth_sync, cd, dphi, md_prev, e_damp)
@@ -275,8 +278,8 @@ def steps(conn, node, inp, pr, lk, nd, hc_pad, tri, tri_lo, tri_hi, c0, contacts
         vb_sync = 0.5 * (v_b + vb_new)
         v_b = vb_new
         W_ext = E_in - 0.5 * m_b * vb_sync * vb_sync
-        resid = residual(W_ext, W_bend, W_shear, W_cont, ke_stem, W_damp, W_supp + E_shift,
-                         E_in)
+        resid = residual(W_ext, W_bend, W_shear, W_cont, ke_stem, W_damp,
+                         W_supp + E_shift + E_held, E_in)
         if resid > resid_max:
             resid_max = resid
 

@@ -38,6 +38,8 @@ LoopInputs = namedtuple("LoopInputs", (
     "keep_memory",    # contact memory kept across contacts (else reset at each contact)
     "elastic",        # elastic bending (no threshold, no rupture)
     "centred_damping",  # centred (implicit) damping force (else lagged, explicit)
+    "implicit_bending",  # the bending moments of the rotation kick on the trapezoidal rule
+    #                      (motion.rotation_system; else explicit)
     "half",           # half model: the last node is mid-span with its rotation held
     "early_stop",     # stop once the block has left for good and the stem has settled
     "settle_time",    # settle time after the last new maximum [s]

@@ -47,18 +47,39 @@ def new_nodes(nn: int, nr: int) -> Nodes:
 
 
 @phase_njit
-def rotation_system(J, cd, nr, h, centred):
-    """The constant tridiagonal (J + h/2 C) on the ``nr`` free rotations, factored once.
+def rotation_system(J, cd, kb, nr, h, centred, implicit_bending):
+    """The constant tridiagonal on the ``nr`` free rotations, factored once.
 
-    Returns (hc_pad, tri, tri_lo, tri_hi): h/2 c_d of connection a at a + 1 (zero beyond
-    the chain), and the twisted factors with their two middle off-diagonal entries (all
-    zeros with the lagged damping, which solves nothing)."""
+    Each connection a couples its two rotations through the relative rotation rate
+    r = omega_{a+1} - omega_a.  The centred damping moment c_d (r_{n-1/2} + r_{n+1/2}) / 2
+    puts h/2 c_d on the matrix (J + h/2 C) and on the right-hand side.  With
+    ``implicit_bending`` the bending moment M_n of the kick becomes the average-acceleration
+    (trapezoidal) moment (M_{n+1} + 2 M_n + M_{n-1}) / 4 on the slope k_b (``kb``, each
+    connection's stiffest, so the matrix stays constant and the step stable whatever
+    branch the law is on): M_n + k_b h / 4 (r_{n+1/2} - r_{n-1/2}), which adds h^2/4 k_b to
+    the matrix and takes it off the right-hand side.  The added term is second order in h
+    (k_b h^2/4 times the rotation's acceleration), the same as the scheme's own error.
+
+    Returns (hc_pad, hr_pad, hb_pad, tri, tri_lo, tri_hi): the matrix's and the right-hand
+    side's coefficient of connection a at a + 1 (zero beyond the chain; the same array
+    when the bending is explicit), h^2/8 k_b the same way (the energy the implicit term
+    holds: ``implicit_bending_energy``), and the twisted factors with their two middle
+    off-diagonal entries (all zeros with the lagged damping, which solves nothing)."""
     na = cd.shape[0]
     hc_pad = np.zeros(na + 2)
     for a in range(na):
         hc_pad[a + 1] = 0.5 * h * cd[a]
+    hr_pad = hc_pad
+    hb_pad = np.zeros(na + 2)
+    if implicit_bending:
+        hr_pad = hc_pad.copy()
+        for a in range(na):
+            b = 0.25 * h * h * kb[a]
+            hc_pad[a + 1] += b
+            hr_pad[a + 1] -= b
+            hb_pad[a + 1] = 0.5 * b
     if not centred:
-        return hc_pad, np.zeros((3, 1)), 0.0, 0.0
+        return hc_pad, hr_pad, hb_pad, np.zeros((3, 1)), 0.0, 0.0
     diag = np.zeros(nr)
     off = np.zeros(nr)
     for i in range(nr):
@@ -68,7 +89,7 @@ def rotation_system(J, cd, nr, h, centred):
     k_mid = nr // 2
     tri_lo = off[k_mid - 1] if k_mid > 0 else 0.0
     tri_hi = off[k_mid] if k_mid < nr - 1 else 0.0
-    return hc_pad, tri, tri_lo, tri_hi
+    return hc_pad, hr_pad, hb_pad, tri, tri_lo, tri_hi
 
 
 @phase_njit
@@ -90,16 +111,17 @@ def kick_translations(vw, e_kin, t_pad, m, invm, h, F, xi, ic):
 
 
 @phase_njit
-def kick_rotations_centred(vth_pad, vth_new, mi_pad, mj_pad, J, hc_pad, tri, tri_lo, tri_hi,
+def kick_rotations_centred(vth_pad, vth_new, mi_pad, mj_pad, J, hr_pad, tri, tri_lo, tri_hi,
                            rhs, y_tri, h, nr):
     """omega_{n-1/2} -> omega_{n+1/2} of the ``nr`` free rotations into ``vth_new`` under
-    the connections' end moments and the centred bending damping: the tridiagonal solve."""
+    the connections' end moments and the centred bending damping (and, with implicit
+    bending, its trapezoidal term): the tridiagonal solve (``rotation_system``)."""
     for i in range(nr):
         fth_i = mj_pad[i] + mi_pad[i + 1]
         v0 = vth_pad[i + 1]
         r = J[i] * v0 + h * fth_i
-        r += hc_pad[i + 1] * (vth_pad[i + 2] - v0)
-        r -= hc_pad[i] * (v0 - vth_pad[i])
+        r += hr_pad[i + 1] * (vth_pad[i + 2] - v0)
+        r -= hr_pad[i] * (v0 - vth_pad[i])
         rhs[i] = r
     twisted_solve(tri, tri_lo, tri_hi, rhs, y_tri, vth_new)
 
@@ -116,6 +138,18 @@ def kick_rotations_lagged(vth, vth_new, mi_pad, mj_pad, J, cd, h, nr):
         if i > 0:
             fd -= cd[i - 1] * (vth[i] - vth[i - 1])
         vth_new[i] = vth[i] + h * (fth_i + fd) / J[i]
+
+
+@phase_njit
+def implicit_bending_energy(vth_pad, hb_pad):
+    """The energy [J] the implicit bending term holds after the kick: its moments did the
+    work -sum_a h^2/8 k_b (r_{n+1/2}^2 - r_{n-1/2}^2) on the rotations, a sum that
+    telescopes to this (it joins the internal side of the energy balance)."""
+    e = 0.0
+    for a in range(hb_pad.shape[0] - 2):
+        r = vth_pad[a + 2] - vth_pad[a + 1]
+        e += hb_pad[a + 1] * r * r
+    return e
 
 
 @phase_njit

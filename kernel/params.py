@@ -95,6 +95,13 @@ class ModelParams:
         "implicit", "", "time treatment of the bending damping: implicit = centred "
         "(Crank-Nicolson) damping force, stable at the undamped step; explicit = lagged "
         "damping force, needs a step about 20x smaller at N = 81", ("implicit", "explicit"))
+    stepping: str = _opt(
+        "explicit", "", "time stepping of the rotations: explicit = leapfrog on every force "
+        "(docs/model.md section 6; the step bounded by the stiffest bending slope); "
+        "implicit_bending = the bending moments in the rotation equations on the average-"
+        "acceleration (trapezoidal) rule with each connection's stiffest slope, the rest "
+        "leapfrog: the step is bounded by shear, contact and supports only (needs "
+        "damping = implicit)", ("explicit", "implicit_bending"))
     moment_estimate: str = _opt(
         "midspan", "", "where |M| is checked against M_Elast and M_Rupt: connections = at the "
         "connection centres only (half a segment from the load, so M_max converges at first "
@@ -305,6 +312,10 @@ def _validate(p: ModelParams) -> None:
                                  "that every coarse segment holds whole fine ones")
         if not p.grading_width > 0:
             raise ParameterError(f"grading_width={p.grading_width!r}: must be > 0")
+    if p.stepping == "implicit_bending" and p.damping != "implicit":
+        raise ParameterError("stepping=implicit_bending with damping=explicit: the implicit "
+                             "bending term is solved with the centred damping's tridiagonal "
+                             "system (use damping=implicit)")
     if p.N < 3 or p.N % 2 == 0:
         raise ParameterError(f"N={p.N!r}: must be an odd integer >= 3 (a node at mid-span)")
     if p.free_stem_nodes and p.free_stem_nodes < 5:

@@ -94,7 +94,8 @@ def build_stem(D_t: float, p: ModelParams) -> Stem:
     else:
         contact_node, xi = load_node(x, p.x_load)
 
-    rows = chain_gershgorin_rows(conn, node, half, contact_node)
+    rows = chain_gershgorin_rows(conn, node, half, contact_node,
+                                 p.stepping == "implicit_bending")
     if kind != KIND_PINNED:
         # the spring or tie couples the end's w to the ground only: its Gershgorin row
         # gains k / m (the dashpot is centred, so it does not limit the step)
@@ -312,7 +313,8 @@ def build_scene(case: Case, p: ModelParams, series_dt: float = 0.0, cut_at: int 
         dt=float(dt), n_steps=int(n_steps), m_b=float(m_b / s), k_c=float(k_c / s),
         v_in=float(case.v_in), crook=bool(crook),
         keep_memory=p.contact_memory == "keep", elastic=p.bending == "elastic",
-        centred_damping=p.damping == "implicit", half=bool(stem.half),
+        centred_damping=p.damping == "implicit",
+        implicit_bending=p.stepping == "implicit_bending", half=bool(stem.half),
         early_stop=bool(p.early_stop), settle_time=float(stem.settle_time),
         flex_soft=float(stem.flexibility_soft), residual_limit=float(p.residual_limit),
         scale=float(s), rec_every=int(rec_every), ic=int(stem.contact_node),

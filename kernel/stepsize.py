@@ -18,6 +18,7 @@ import math
 import numpy as np
 
 from . import layout as Y
+from .bending import stiffest_slopes
 
 
 def contact_tangent_bound(k_c: float, m_b: float, v_in: float, crook: bool) -> float:
@@ -36,13 +37,19 @@ def contact_tangent_bound(k_c: float, m_b: float, v_in: float, crook: bool) -> f
 
 
 def chain_gershgorin_rows(conn: np.ndarray, node: np.ndarray, half: bool,
-                          contact_node: int) -> np.ndarray:
+                          contact_node: int, implicit_bending: bool = False) -> np.ndarray:
     """Gershgorin row sums of M^-1/2 K M^-1/2 for the chain alone, [rad^2/s^2] per dof
-    (dof 2i = w_i, 2i+1 = theta_i); held dofs get 0."""
+    (dof 2i = w_i, 2i+1 = theta_i); held dofs get 0.
+
+    ``implicit_bending``: K without the bending stiffness, which that stepping treats
+    implicitly.  The scheme is then stable for dt < 2 / omega_max of the explicit part
+    alone: with M' = M + dt^2/4 K_b (K_b at each connection's stiffest slope, motion.py),
+    dt^2 x'(K_s + K) x < 4 x'M'x holds for every x when dt^2 x'K_s x < 4 x'M x and the
+    bending tangent K never exceeds K_b."""
     n = node.shape[1]
     ks, l = conn[Y.C_KS], conn[Y.C_L]
-    # the stiffest bending slope any branch of the law can take
-    kb = np.maximum(conn[Y.C_KE], conn[Y.C_KU])
+    kb = np.zeros(ks.shape[0]) if implicit_bending else stiffest_slopes(conn[Y.C_KE],
+                                                                         conn[Y.C_KU])
     ndof = 2 * n
     mass = np.empty(ndof)
     mass[0::2] = node[Y.N_M]

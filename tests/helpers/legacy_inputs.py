@@ -35,7 +35,7 @@ def from_legacy(sc: np.ndarray) -> Y.LoopInputs:
     f["mid_weights"] = tuple(f["mid_weights"])
     return Y.LoopInputs(**f, xi=0.0, right_offset=0, right_weights=f["mid_weights"],
                         support_kind=0, k_support=0.0, c_support=0.0, s_support=0.0,
-                        cut_at=0)
+                        cut_at=0, implicit_bending=False)
 
 
 def to_legacy(inp: Y.LoopInputs) -> np.ndarray:
