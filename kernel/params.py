@@ -95,8 +95,10 @@ class ModelParams:
         "implicit", "", "time treatment of the bending damping: implicit = centred "
         "(Crank-Nicolson) damping force, stable at the undamped step; explicit = lagged "
         "damping force, needs a step about 20x smaller at N = 81", ("implicit", "explicit"))
+    # the default: 1.7x the explicit step at every N, dp_norm moved by at most 1e-5 at
+    # N = 321 (benchmarks/results/discretization_front.md)
     stepping: str = _opt(
-        "explicit", "", "time stepping of the rotations: explicit = leapfrog on every force "
+        "implicit_bending", "", "time stepping of the rotations: explicit = leapfrog on every force "
         "(docs/model.md section 6; the step bounded by the stiffest bending slope); "
         "implicit_bending = the bending moments in the rotation equations on the average-"
         "acceleration (trapezoidal) rule with each connection's stiffest slope, the rest "
