@@ -531,6 +531,122 @@ def holdout2_cases() -> tuple[BenchCase, ...]:
     return HOLDOUT2
 
 
+# --- a third held-out sample of the default grid ------------------------------------
+# The implicit bending step (``stepping``) was chosen on the three samples above, so its
+# accuracy there is not an independent check.  These cases were drawn after it was made
+# the default, as HOLDOUT2 (``python benchmarks/cases.py --redraw-holdout3 CUBE``, the same
+# cube, pools and quotas), with their own seed and without any case of the set above, of
+# HOLDOUT or of HOLDOUT2; no rule or default was tuned on them.
+# Their reference: ``make_reference.py --set holdout3`` (holdout3_reference.nc, the uniform
+# explicit chain); the accuracy of every setting on them: ``speed_vs_error.py --set holdout3``.
+# At the draw: 92 cases, intact_multi 40, near_rupt 12, first_rupt 20, any 20 (the near-rupture pools
+# had fewer cases left than their quotas).
+HOLDOUT3_SEED = 20261221
+HOLDOUT3_ROWS: tuple[tuple[int, float, float, float, str], ...] = (
+    # HOLDOUT3-BEGIN
+    (32, 0.8116830365159924, 0.5, 5.0, 'intact_multi'),
+    (40, 0.8907059782998111, 0.25, 5.0, 'intact_multi'),
+    (41, 0.8907059782998111, 0.3, 5.0, 'intact_multi'),
+    (44, 0.8907059782998111, 0.45, 5.0, 'intact_multi'),
+    (46, 0.8907059782998111, 0.55, 5.0, 'intact_multi'),
+    (58, 0.9577520049188499, 0.5, 5.0, 'intact_multi'),
+    (82, 1.0692036940575806, 0.4, 5.0, 'intact_multi'),
+    (87, 1.0692036940575806, 0.65, 5.0, 'intact_multi'),
+    (97, 1.1171412268726133, 0.5, 5.0, 'intact_multi'),
+    (98, 1.1171412268726133, 0.55, 5.0, 'intact_multi'),
+    (107, 1.1612839133371415, 0.35, 5.0, 'intact_multi'),
+    (145, 0.5758823822969722, 0.3, 7.5, 'intact_multi'),
+    (159, 0.7132662250107106, 0.35, 7.5, 'intact_multi'),
+    (162, 0.7132662250107106, 0.5, 7.5, 'intact_multi'),
+    (188, 0.8907059782998111, 0.5, 7.5, 'intact_multi'),
+    (199, 0.9577520049188499, 0.4, 7.5, 'intact_multi'),
+    (204, 0.9577520049188499, 0.65, 7.5, 'intact_multi'),
+    (214, 1.0165327048428616, 0.5, 7.5, 'intact_multi'),
+    (231, 1.0692036940575806, 0.7, 7.5, 'intact_multi'),
+    (256, 1.1612839133371415, 0.65, 7.5, 'intact_multi'),
+    (257, 1.1612839133371415, 0.7, 7.5, 'intact_multi'),
+    (284, 1.2407009817988, 0.75, 7.5, 'intact_multi'),
+    (285, 1.2407009817988, 0.8, 7.5, 'intact_multi'),
+    (331, 0.8907059782998111, 0.5, 10.0, 'intact_multi'),
+    (358, 1.0165327048428616, 0.55, 10.0, 'intact_multi'),
+    (431, 0.5758823822969722, 0.3, 12.5, 'intact_multi'),
+    (463, 0.8116830365159924, 0.6, 12.5, 'intact_multi'),
+    (474, 0.8907059782998111, 0.5, 12.5, 'intact_multi'),
+    (488, 0.9577520049188499, 0.55, 12.5, 'intact_multi'),
+    (502, 1.0165327048428616, 0.6, 12.5, 'intact_multi'),
+    (506, 1.0165327048428616, 0.8, 12.5, 'intact_multi'),
+    (532, 1.1171412268726133, 0.8, 12.5, 'intact_multi'),
+    (589, 0.7132662250107106, 0.4, 15.0, 'intact_multi'),
+    (619, 0.8907059782998111, 0.6, 15.0, 'intact_multi'),
+    (645, 1.0165327048428616, 0.6, 15.0, 'intact_multi'),
+    (646, 1.0165327048428616, 0.65, 15.0, 'intact_multi'),
+    (662, 1.0692036940575806, 0.8, 15.0, 'intact_multi'),
+    (673, 1.1171412268726133, 0.7, 15.0, 'intact_multi'),
+    (700, 1.2023039022357915, 0.75, 15.0, 'intact_multi'),
+    (934, 1.0165327048428616, 0.75, 20.0, 'intact_multi'),
+    (120, 1.2023039022357915, 0.35, 5.0, 'near_rupt'),
+    (603, 0.8116830365159924, 0.45, 15.0, 'near_rupt'),
+    (156, 0.7132662250107106, 0.2, 7.5, 'near_rupt'),
+    (250, 1.1612839133371415, 0.35, 7.5, 'near_rupt'),
+    (266, 1.2023039022357915, 0.5, 7.5, 'near_rupt'),
+    (278, 1.2407009817988, 0.45, 7.5, 'near_rupt'),
+    (368, 1.0692036940575806, 0.4, 10.0, 'near_rupt'),
+    (527, 1.1171412268726133, 0.55, 12.5, 'near_rupt'),
+    (717, 0.5758823822969722, 0.3, 17.5, 'near_rupt'),
+    (917, 0.9577520049188499, 0.55, 20.0, 'near_rupt'),
+    (1148, 0.5758823822969722, 0.4, 25.0, 'near_rupt'),
+    (1220, 1.0165327048428616, 0.75, 25.0, 'near_rupt'),
+    (709, 1.2407009817988, 0.55, 15.0, 'first_rupt'),
+    (795, 1.0692036940575806, 0.3, 17.5, 'first_rupt'),
+    (838, 1.2023039022357915, 0.5, 17.5, 'first_rupt'),
+    (873, 0.7132662250107106, 0.3, 20.0, 'first_rupt'),
+    (886, 0.8116830365159924, 0.3, 20.0, 'first_rupt'),
+    (991, 1.2407009817988, 0.35, 20.0, 'first_rupt'),
+    (1045, 0.8907059782998111, 0.45, 22.5, 'first_rupt'),
+    (1074, 1.0165327048428616, 0.6, 22.5, 'first_rupt'),
+    (1171, 0.8116830365159924, 0.25, 25.0, 'first_rupt'),
+    (1232, 1.0692036940575806, 0.7, 25.0, 'first_rupt'),
+    (1246, 1.1171412268726133, 0.75, 25.0, 'first_rupt'),
+    (1287, 0.5758823822969722, 0.2, 27.5, 'first_rupt'),
+    (1335, 0.8907059782998111, 0.65, 27.5, 'first_rupt'),
+    (1375, 1.0692036940575806, 0.7, 27.5, 'first_rupt'),
+    (1444, 0.7132662250107106, 0.25, 30.0, 'first_rupt'),
+    (1460, 0.8116830365159924, 0.4, 30.0, 'first_rupt'),
+    (1492, 0.9577520049188499, 0.7, 30.0, 'first_rupt'),
+    (1506, 1.0165327048428616, 0.75, 30.0, 'first_rupt'),
+    (1515, 1.0692036940575806, 0.55, 30.0, 'first_rupt'),
+    (1517, 1.0692036940575806, 0.65, 30.0, 'first_rupt'),
+    (8, 0.5758823822969722, 0.6, 5.0, 'any'),
+    (116, 1.1612839133371415, 0.8, 5.0, 'any'),
+    (151, 0.5758823822969722, 0.6, 7.5, 'any'),
+    (337, 0.8907059782998111, 0.8, 10.0, 'any'),
+    (394, 1.1612839133371415, 0.4, 10.0, 'any'),
+    (407, 1.2023039022357915, 0.4, 10.0, 'any'),
+    (491, 0.9577520049188499, 0.7, 12.5, 'any'),
+    (503, 1.0165327048428616, 0.65, 12.5, 'any'),
+    (565, 1.2407009817988, 0.5, 12.5, 'any'),
+    (695, 1.2023039022357915, 0.5, 15.0, 'any'),
+    (721, 0.5758823822969722, 0.5, 17.5, 'any'),
+    (725, 0.5758823822969722, 0.7, 17.5, 'any'),
+    (869, 0.5758823822969722, 0.75, 20.0, 'any'),
+    (982, 1.2023039022357915, 0.55, 20.0, 'any'),
+    (1173, 0.8116830365159924, 0.35, 25.0, 'any'),
+    (1176, 0.8116830365159924, 0.5, 25.0, 'any'),
+    (1186, 0.8907059782998111, 0.35, 25.0, 'any'),
+    (1218, 1.0165327048428616, 0.65, 25.0, 'any'),
+    (1344, 0.9577520049188499, 0.45, 27.5, 'any'),
+    (1437, 0.5758823822969722, 0.55, 30.0, 'any'),
+    # HOLDOUT3-END
+)
+
+HOLDOUT3 = _from_rows(HOLDOUT3_ROWS, "holdout3", lambda k, _: f"h{k:03d}")
+
+
+def holdout3_cases() -> tuple[BenchCase, ...]:
+    """The third held-out sample (drawn after the implicit bending step was chosen)."""
+    return HOLDOUT3
+
+
 def all_cases() -> tuple[BenchCase, ...]:
     """The whole set: reference, hard, sample, regimes and the two named cases."""
     return REFERENCE + HARD + SAMPLE + REGIMES + NAMED
@@ -671,10 +787,11 @@ def draw_holdout(cube: str, seed: int = HOLDOUT_SEED):
     return _draw(g, pools, kept, free, quota, seed)
 
 
-def draw_holdout2(cube: str, seed: int = HOLDOUT2_SEED):
+def draw_holdout2(cube: str, seed: int = HOLDOUT2_SEED, taken=()):
     """Rows of the second held-out sample from a default-grid cube (see the comment above
-    HOLDOUT2_ROWS): as draw_holdout, without the cases of the set and of HOLDOUT."""
-    g, pools, kept, free = _grid_pools(cube, all_cases() + HOLDOUT)
+    HOLDOUT2_ROWS): as draw_holdout, without the cases of the set, of HOLDOUT and of
+    ``taken`` (the third sample: HOLDOUT2, with its own seed)."""
+    g, pools, kept, free = _grid_pools(cube, all_cases() + HOLDOUT + tuple(taken))
     n = HOLDOUT_QUOTA["near_rupt"]
     quota = {"intact_multi": HOLDOUT_QUOTA["intact_multi"], "near_rupt_intact": n // 2,
              "near_rupt_broken": n - n // 2, "first_rupt": HOLDOUT_QUOTA["first_rupt"],
@@ -696,9 +813,14 @@ def _main() -> int:
     ap.add_argument("--redraw-holdout2", metavar="CUBE", help="draw the second held-out "
                     "sample from a default-grid cube (N = 81, error control off) and print the "
                     "rows to paste between HOLDOUT2-BEGIN and HOLDOUT2-END")
+    ap.add_argument("--redraw-holdout3", metavar="CUBE", help="draw the third held-out "
+                    "sample likewise (rows for HOLDOUT3-BEGIN .. HOLDOUT3-END)")
     args = ap.parse_args()
-    if args.redraw_holdout2:
-        rows, sizes = draw_holdout2(args.redraw_holdout2)
+    if args.redraw_holdout2 or args.redraw_holdout3:
+        if args.redraw_holdout3:
+            rows, sizes = draw_holdout2(args.redraw_holdout3, HOLDOUT3_SEED, HOLDOUT2)
+        else:
+            rows, sizes = draw_holdout2(args.redraw_holdout2)
         print("# pools in the grid: " + ", ".join(f"{k} {n}" for k, n in sizes.items()))
         for flat, d_b, d_t, v, pool in rows:
             print(f"    ({flat}, {d_b!r}, {d_t!r}, {v!r}, {pool!r}),")

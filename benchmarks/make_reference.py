@@ -4,6 +4,7 @@
     python benchmarks/make_reference.py --quick    # 10 cases, N = 81, 161, 321    (~5 s)
     python benchmarks/make_reference.py --set holdout   # the 100 held-out cases (~5 min)
     python benchmarks/make_reference.py --set holdout2  # the second held-out sample, 100 cases
+    python benchmarks/make_reference.py --set holdout3  # the third, likewise
 
 Every case of ``cases.all_cases()`` is run at the default options except ``max_R_D = 7``
 (so the hard cases run) and ``dt_safety = 0.5``, at three resolutions N; the finest is the
@@ -47,13 +48,19 @@ def _run_one(task):
     from kernel import simulate
     k, D_b, D_t, v_in, N, dt_safety = task
     from kernel import Case
-    p = K.PARAMS.replace(N=N, dt_safety=dt_safety, dp_tolerance=0.0)   # one run at N
+    p = _reference_params(N, dt_safety)
     r = simulate(Case(D_b=D_b, D_t=D_t, v_in=v_in), p)
     out = {name: float(r.values[name]) for name in STORED}
     out.update(status=r.status, group=r.group or "", zone=int(r.zone),
                n_contacts=int(r.n_contacts), steps=int(r.steps),
                rupture_contact=int(r.rupture_contact))
     return k, N, out
+
+
+def _reference_params(N, dt_safety):
+    """One run at N on the uniform explicit chain (docs/model.md section 12: every other
+    discretization is checked against it at fine resolution)."""
+    return K.PARAMS.replace(N=N, dt_safety=dt_safety, dp_tolerance=0.0, stepping="explicit")
 
 
 def _init_worker():
@@ -162,7 +169,7 @@ def build_dataset(cases, levels, res, dt_safety, meta):
     data["zone_levels"] = (("case", "level"),
                            np.stack([col("zone", N) for N in levels], axis=1).astype(np.int32))
     ds = xr.Dataset(data, coords={"case": np.arange(n), "level": np.array(levels)})
-    opts = K.PARAMS.replace(N=fine, dt_safety=dt_safety, dp_tolerance=0.0).as_dict()
+    opts = _reference_params(fine, dt_safety).as_dict()
     from kernel import GroupRule
     rule = GroupRule()
     attrs = {
@@ -258,7 +265,7 @@ def main(argv=None) -> int:
     ap.add_argument("--levels", type=lambda s: tuple(int(x) for x in s.split(",")),
                     help="resolutions N, comma separated, coarse to fine (default "
                          "641,1281,2561; quick 81,161,321)")
-    ap.add_argument("--set", choices=("all", "holdout", "holdout2"), default="all",
+    ap.add_argument("--set", choices=("all", "holdout", "holdout2", "holdout3"), default="all",
                     help="all = the benchmark set (cases.all_cases, benchmarks/reference.nc); "
                          "holdout = the held-out sample (cases.holdout_cases, "
                          "benchmarks/holdout_reference.nc); holdout2 = the second held-out "
@@ -278,7 +285,7 @@ def main(argv=None) -> int:
         ("reference" if args.set == "all" else f"{args.set}_reference")
     cases = K.quick_cases() if args.quick else \
         {"all": K.all_cases, "holdout": K.holdout_cases,
-         "holdout2": K.holdout2_cases}[args.set]()
+         "holdout2": K.holdout2_cases, "holdout3": K.holdout3_cases}[args.set]()
     out = Path(args.out) if args.out else C.HERE / f"{name}.nc"
 
     digest0 = C.kernel_digest()

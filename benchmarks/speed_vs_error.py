@@ -5,6 +5,7 @@
     python benchmarks/speed_vs_error.py --reference FILE
     python benchmarks/speed_vs_error.py --set holdout   # the held-out sample (its own reference)
     python benchmarks/speed_vs_error.py --set holdout2  # the second held-out sample (likewise)
+    python benchmarks/speed_vs_error.py --set holdout3  # the third (likewise)
 
 The knob is ``dp_tolerance`` (kernel/refine.py): each tolerance row runs every case with
 error control from the default starting N up to N_max; fixed-N rows (error control off)
@@ -291,13 +292,15 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true",
                     help="4 settings, the 10 quick cases; ..._quick outputs")
-    ap.add_argument("--set", choices=("all", "holdout", "holdout2"), default="all",
+    ap.add_argument("--set", choices=("all", "holdout", "holdout2", "holdout3"), default="all",
                     help="all = the benchmark set; holdout = the held-out sample of the "
                          "default grid (cases.HOLDOUT, drawn after the defaults were chosen; "
                          "reference benchmarks/holdout_reference.nc), outputs "
                          "..._holdout; holdout2 = the second held-out sample (cases.HOLDOUT2, "
                          "drawn after the discretization was chosen; reference "
-                         "benchmarks/holdout2_reference.nc), outputs ..._holdout2")
+                         "benchmarks/holdout2_reference.nc), outputs ..._holdout2; holdout3 "
+                         "= the third (cases.HOLDOUT3, drawn after the implicit bending step "
+                         "was chosen), outputs ..._holdout3")
     ap.add_argument("--reference", type=Path,
                     help="reference file (default benchmarks/reference.nc; quick: "
                          "benchmarks/reference_quick.nc)")
@@ -328,7 +331,7 @@ def main(argv=None) -> int:
                                else C.ROOT / "docs" / "figures" / "speed_vs_error.png")
 
     refs, rattrs = load_reference(ref_path)
-    grid_kinds = {"sample", "regime", "named", "holdout", "holdout2"}
+    grid_kinds = {"sample", "regime", "named", "holdout", "holdout2", "holdout3"}
     grid = [r for r in refs if r["bc"].kind in grid_kinds]
     fixed = [r for r in refs if r["bc"].kind not in grid_kinds]
     from kernel import ModelParams, warm_up
@@ -390,7 +393,9 @@ def main(argv=None) -> int:
     what = {"all": "the rebuilt sample",
             "holdout": "the held-out sample, drawn after the defaults were chosen",
             "holdout2": "the second held-out sample, drawn after the discretization was "
-                        "chosen"}[args.set]
+                        "chosen",
+            "holdout3": "the third held-out sample, drawn after the implicit bending step "
+                        "was chosen"}[args.set]
     out = [f"## Grid cases ({what}) with a converged reference: time and error "
            "per setting", "",
            f"{n_conv} of the {len(grid)} grid cases.  Errors against the reference's dp_norm_ref; intact: relative, "
@@ -492,7 +497,7 @@ def main(argv=None) -> int:
 
 
 def _part(bc) -> str:
-    if bc.kind in ("regime", "holdout", "holdout2"):
+    if bc.kind in ("regime", "holdout", "holdout2", "holdout3"):
         return bc.note.split(", ")[-1]
     return bc.kind
 
