@@ -29,6 +29,8 @@ give the uncut run's outputs bit for bit (tests/kernel/test_free_stem.py).
 """
 import math
 
+import numpy as np
+
 from . import layout as Y
 from .connections import (bend_exact, bend_trial, damping_work, new_links, props,
                           recoverable_energy, shear_and_end_forces)
@@ -40,6 +42,8 @@ from .motion import (commit_rotations, drift, implicit_bending_energy, kick_rota
                      kick_rotations_lagged, kick_translations, new_nodes, rotation_system)
 from .peaks import (connection_peaks, lerp, load_point_moment, new_peak, no_rupture,
                     rupture_candidate, rupture_fraction)
+from .implicit_stem import (N_FACTORS, block_solve, ends_dashpot, ends_rhs, held_energy,
+                            stem_commit, stem_rhs, stem_system)
 from .stop_rule import CHECK_EVERY, block_gone
 from .supports import KIND_PINNED, kick_ends
 
@@ -113,13 +117,23 @@ def integrate_from(conn, node, inp, carry, lk, nd, contacts, series, out):
     hc_pad, hr_pad, hb_pad, tri, tri_lo, tri_hi = rotation_system(
         node[Y.N_J], pr.cd, stiffest_slopes(pr.ke, pr.ku), nr, inp.dt, inp.centred_damping,
         inp.implicit_bending)
-    return steps(conn, node, inp, pr, lk, nd, hr_pad, hb_pad, tri, tri_lo, tri_hi, carry,
-                 contacts, series, out)
+    n_ends = 0 if inp.support_kind == KIND_PINNED else (1 if inp.half else 2)
+    if inp.implicit_stem:
+        fac, mask, a_s, a_b, e_s, e_b = stem_system(
+            node[Y.N_M], node[Y.N_J], node[Y.N_INVM], pr.l, pr.ks,
+            stiffest_slopes(pr.ke, pr.ku), pr.cd, inp.dt, nr, nd.ends, n_ends, inp.c_support)
+    else:
+        fac, mask = np.zeros((N_FACTORS, 1)), np.zeros(1)
+        a_s, a_b, e_s, e_b = np.zeros(1), np.zeros(1), np.zeros(1), np.zeros(1)
+    na = pr.l.shape[0]
+    return steps(conn, node, inp, pr, lk, nd, hr_pad, hb_pad, tri, tri_lo, tri_hi, fac, mask,
+                 a_s, a_b, e_s, e_b, np.zeros(2 * nn + 6), np.zeros(na + 2),
+                 np.zeros(na + 2), np.zeros(na + 2), carry, contacts, series, out)
 
 
 @loop_njit
-def steps(conn, node, inp, pr, lk, nd, hr_pad, hb_pad, tri, tri_lo, tri_hi, c0, contacts,
-          series, out):
+def steps(conn, node, inp, pr, lk, nd, hr_pad, hb_pad, tri, tri_lo, tri_hi, fac, mask, a_s,
+          a_b, e_s, e_b, u_st, cs_st, cp_st, cq_st, c0, contacts, series, out):
     """The time loop of ``integrate`` on its arrays: ``pr`` the connections' properties,
     ``lk`` their state, ``nd`` the nodes' state, the factored rotation system, from the
     running state ``c0`` (layout.Carry).  Returns (rows written, the final Carry)."""
@@ -237,22 +251,35 @@ def steps(conn, node, inp, pr, lk, nd, hr_pad, hb_pad, tri, tri_lo, tri_hi, c0, 
         # ---- kick: v_{n-1/2} -> v_{n+1/2}; centred velocities at t_n
         v_old_ic = vw[ic]
         v_old_icr = vw[icr]
-        for e in range(n_ends):
-            v_old_ends[e] = vw[ends[e]]
-        kick_translations(vw, e_kin, t_pad, m, invm, h, F, xi, ic)
-        vmid_sync = 0.5 * (v_old_ic + vw[ic])
-        vmid_sync += xi * (0.5 * (v_old_icr + vw[icr]) - vmid_sync)
-        E_stored, W_dashpot = kick_ends(w, vw, v_old_ends, e_kin, t_pad, m, ends, n_ends,
-                                        inp.support_kind, inp.k_support, inp.c_support,
-                                        inp.s_support, h, fd_ends, W_dashpot)
-        W_supp = E_stored + W_dashpot
-        if inp.centred_damping:
-            kick_rotations_centred(vth_pad, vth_new, mi_pad, mj_pad, J, hr_pad, tri, tri_lo,
-                                   tri_hi, rhs, y_tri, h, nr)
+        if inp.implicit_stem:
+            stem_rhs(vw, vth, t_pad, mi_pad, mj_pad, m, J, l, mask, a_s, a_b, u_st, cs_st,
+                     cp_st, cq_st, h, F, xi, ic)
+            E_stored = ends_rhs(w, vw, u_st, ends, n_ends, inp.support_kind, inp.k_support,
+                                inp.c_support, inp.s_support, h)
+            block_solve(fac, u_st, nn)
+            W_dashpot = ends_dashpot(vw, u_st, ends, n_ends, inp.c_support, h, fd_ends,
+                                     W_dashpot)
+            stem_commit(vw, vth, vth_pad, vth_sync, e_kin, e_rot, m, J, u_st, nr)
+            E_held = held_energy(vw, vth, l, e_s, e_b)
+            vmid_sync = 0.5 * (v_old_ic + vw[ic])
+            vmid_sync += xi * (0.5 * (v_old_icr + vw[icr]) - vmid_sync)
         else:
-            kick_rotations_lagged(vth, vth_new, mi_pad, mj_pad, J, cd, h, nr)
-        commit_rotations(vth, vth_new, vth_pad, vth_sync, e_rot, J, nr)
-        E_held = implicit_bending_energy(vth_pad, hb_pad) if inp.implicit_bending else 0.0
+            for e in range(n_ends):
+                v_old_ends[e] = vw[ends[e]]
+            kick_translations(vw, e_kin, t_pad, m, invm, h, F, xi, ic)
+            vmid_sync = 0.5 * (v_old_ic + vw[ic])
+            vmid_sync += xi * (0.5 * (v_old_icr + vw[icr]) - vmid_sync)
+            E_stored, W_dashpot = kick_ends(w, vw, v_old_ends, e_kin, t_pad, m, ends, n_ends,
+                                            inp.support_kind, inp.k_support, inp.c_support,
+                                            inp.s_support, h, fd_ends, W_dashpot)
+            if inp.centred_damping:
+                kick_rotations_centred(vth_pad, vth_new, mi_pad, mj_pad, J, hr_pad, tri,
+                                       tri_lo, tri_hi, rhs, y_tri, h, nr)
+            else:
+                kick_rotations_lagged(vth, vth_new, mi_pad, mj_pad, J, cd, h, nr)
+            commit_rotations(vth, vth_new, vth_pad, vth_sync, e_rot, J, nr)
+            E_held = implicit_bending_energy(vth_pad, hb_pad) if inp.implicit_bending else 0.0
+        W_supp = E_stored + W_dashpot
 
         # ---- energy: this step's works into the running sums
         damping_work(vth_sync, cd, dphi, md_prev, e_damp)

@@ -40,6 +40,7 @@ LoopInputs = namedtuple("LoopInputs", (
     "centred_damping",  # centred (implicit) damping force (else lagged, explicit)
     "implicit_bending",  # the bending moments of the rotation kick on the trapezoidal rule
     #                      (motion.rotation_system; else explicit)
+    "implicit_stem",  # the whole stem's kick as one solve (implicit_stem.py)
     "half",           # half model: the last node is mid-span with its rotation held
     "early_stop",     # stop once the block has left for good and the stem has settled
     "settle_time",    # settle time after the last new maximum [s]

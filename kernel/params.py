@@ -103,7 +103,16 @@ class ModelParams:
         "implicit_bending = the bending moments in the rotation equations on the average-"
         "acceleration (trapezoidal) rule with each connection's stiffest slope, the rest "
         "leapfrog: the step is bounded by shear, contact and supports only (needs "
-        "damping = implicit)", ("explicit", "implicit_bending"))
+        "damping = implicit); implicit = the stem's shear and bending on that rule too, one "
+        "block-tridiagonal solve per step (kernel/implicit_stem.py), the contact and the "
+        "supports' springs explicit: the step is step_factor times the explicit step "
+        "without bending, within the contact's and the springs' stability limit",
+        ("explicit", "implicit_bending", "implicit"))
+    step_factor: float = _opt(
+        4.0, "1", "stepping = implicit: the step as a multiple of the stable step of the "
+        "chain's shear (the explicit scheme without bending; it scales with the segment "
+        "length, so error control's levels coarsen the step with the chain), capped at "
+        "the contact's and the supports' stability limit")
     moment_estimate: str = _opt(
         "midspan", "", "where |M| is checked against M_Elast and M_Rupt: connections = at the "
         "connection centres only (half a segment from the load, so M_max converges at first "
@@ -314,10 +323,12 @@ def _validate(p: ModelParams) -> None:
                                  "that every coarse segment holds whole fine ones")
         if not p.grading_width > 0:
             raise ParameterError(f"grading_width={p.grading_width!r}: must be > 0")
-    if p.stepping == "implicit_bending" and p.damping != "implicit":
-        raise ParameterError("stepping=implicit_bending with damping=explicit: the implicit "
-                             "bending term is solved with the centred damping's tridiagonal "
-                             "system (use damping=implicit)")
+    if p.stepping != "explicit" and p.damping != "implicit":
+        raise ParameterError(f"stepping={p.stepping} with damping=explicit: the implicit "
+                             "terms are solved with the centred damping (use damping=implicit, "
+                             "or stepping=explicit)")
+    if not p.step_factor > 0:
+        raise ParameterError(f"step_factor={p.step_factor!r}: must be > 0")
     if p.N < 3 or p.N % 2 == 0:
         raise ParameterError(f"N={p.N!r}: must be an odd integer >= 3 (a node at mid-span)")
     if p.free_stem_nodes and p.free_stem_nodes < 5:

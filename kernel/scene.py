@@ -33,6 +33,7 @@ class Stem:
     xi: float                 # the load at x_ic + xi l (linear interpolation: hat functions)
     scale: float              # model -> full-stem factor for forces and energies
     gershgorin_rows: np.ndarray
+    explicit_rows: np.ndarray  # the rows of what stepping = implicit leaves explicit (supports)
     flexibility_soft: float   # [m/N] mid-span flexibility of the model, softest bending slope
     settle_time: float        # [s]
     M_Elast: float            # [N m]
@@ -94,12 +95,14 @@ def build_stem(D_t: float, p: ModelParams) -> Stem:
     else:
         contact_node, xi = load_node(x, p.x_load)
 
+    explicit_rows = np.zeros(2 * n_nodes)
     rows = chain_gershgorin_rows(conn, node, half, contact_node,
-                                 p.stepping == "implicit_bending")
+                                 p.stepping != "explicit")
     if kind != KIND_PINNED:
         # the spring or tie couples the end's w to the ground only: its Gershgorin row
         # gains k / m (the dashpot is centred, so it does not limit the step)
         rows[[2 * e for e in ends]] += p.k_support / node[Y.N_M, ends]
+        explicit_rows[[2 * e for e in ends]] += p.k_support / node[Y.N_M, ends]
 
     # Mid-span flexibility by virtual work (the simply supported chain is statically
     # determinate): a unit load at mid-span gives each connection the moment m_a and shear
@@ -170,7 +173,8 @@ def build_stem(D_t: float, p: ModelParams) -> Stem:
                  math.log(100.0) / decay_rate_3 if decay_rate_3 > 0 else math.inf,
                  settle_extra)
     return Stem(conn=conn, node=node, half=half, contact_node=contact_node, xi=xi,
-                scale=2.0 if half else 1.0, gershgorin_rows=rows, flexibility_soft=flex,
+                scale=2.0 if half else 1.0, gershgorin_rows=rows, explicit_rows=explicit_rows,
+                flexibility_soft=flex,
                 settle_time=settle,
                 M_Elast=M_Elast, M_Rupt=M_Rupt, omega_1=omega_1, mid_weights=mid_weights,
                 right_weights=right_weights)
@@ -280,6 +284,15 @@ def contact_stiffness(case: Case, p: ModelParams) -> float:
     return 4.0 / 3.0 * contact_modulus(p.E_R1, p.nu_1, p.contact_E_R2, p.nu_2) * math.sqrt(R)
 
 
+def _omega_bound(stem: Stem, rows: np.ndarray, m_mid: float, k_t: float, m_b: float) -> float:
+    """The Gershgorin bound [rad/s] of ``rows`` plus the contact of tangent ``k_t``."""
+    s = stem.scale
+    if stem.xi == 0.0:
+        return omega_max_bound(rows, m_mid, k_t / s, m_b / s, stem.contact_node)
+    j = stem.contact_node
+    return omega_max_bound_between(rows, m_mid, stem.node[Y.N_M, j + 1], stem.xi, k_t, m_b, j)
+
+
 def build_scene(case: Case, p: ModelParams, series_dt: float = 0.0, cut_at: int = 0,
                 free: bool = False) -> Scene:
     """Arrays and step for ``case``; ``series_dt`` [s] > 0 asks for time histories sampled
@@ -296,14 +309,16 @@ def build_scene(case: Case, p: ModelParams, series_dt: float = 0.0, cut_at: int 
     m_mid = stem.node[Y.N_M, stem.contact_node]
     # The contact spring acts between the block and the mid node; in the half model both
     # carry half (mass, stiffness), so the ratio and hence the frequency are unchanged.
-    if stem.xi == 0.0:
-        omega = omega_max_bound(stem.gershgorin_rows, m_mid, k_t / s, m_b / s,
-                                stem.contact_node)
-    else:
-        j = stem.contact_node
-        omega = omega_max_bound_between(stem.gershgorin_rows, m_mid, stem.node[Y.N_M, j + 1],
-                                        stem.xi, k_t, m_b, j)
+    omega = _omega_bound(stem, stem.gershgorin_rows, m_mid, k_t, m_b)
     dt = stable_dt(omega, p.dt_safety, p.beta, p.damping == "implicit")
+    if p.stepping == "implicit":
+        # the chain's shear sets the step's scale (it goes with l); the contact and the
+        # supports' springs, still explicit, its stability limit
+        omega_e = _omega_bound(stem, stem.explicit_rows, m_mid, k_t, m_b)
+        dt = p.step_factor * dt
+        if omega_e > 0.0:
+            dt = min(dt, stable_dt(omega_e, p.dt_safety, p.beta, True))
+            omega = omega_e
     n_steps = int(math.ceil(p.t_max / dt))
     rec_every = max(1, int(round(series_dt / dt))) if series_dt > 0 else 0
 
@@ -314,7 +329,8 @@ def build_scene(case: Case, p: ModelParams, series_dt: float = 0.0, cut_at: int 
         v_in=float(case.v_in), crook=bool(crook),
         keep_memory=p.contact_memory == "keep", elastic=p.bending == "elastic",
         centred_damping=p.damping == "implicit",
-        implicit_bending=p.stepping == "implicit_bending", half=bool(stem.half),
+        implicit_bending=p.stepping == "implicit_bending",
+        implicit_stem=p.stepping == "implicit", half=bool(stem.half),
         early_stop=bool(p.early_stop), settle_time=float(stem.settle_time),
         flex_soft=float(stem.flexibility_soft), residual_limit=float(p.residual_limit),
         scale=float(s), rec_every=int(rec_every), ic=int(stem.contact_node),
