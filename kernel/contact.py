@@ -5,6 +5,19 @@ import math
 from . import layout as Y
 from .jit import kernel_njit, phase_njit
 
+#: t_c v_in / alpha_m of an elastic Hertz impact on a rigid body:
+#: 2 int_0^1 dx / sqrt(1 - x^2.5) = 2 (2/5) Gamma(2/5) Gamma(1/2) / Gamma(9/10)
+HERTZ_TIME = 2.0 * 0.4 * math.gamma(0.4) * math.gamma(0.5) / math.gamma(0.9)
+
+
+def hertz_contact_time(k_c: float, m_b: float, v_in: float) -> float:
+    """Duration [s] of an elastic Hertz impact of a block of mass ``m_b`` [kg] at ``v_in``
+    [m/s] on a rigid body, contact stiffness ``k_c`` [N m^-1.5]: HERTZ_TIME alpha_m / v_in,
+    alpha_m = (5 m_b v_in^2 / (4 k_c))^(2/5).  A compliant stem only lengthens the
+    contact, so this is a lower bound of it."""
+    alpha_m = (1.25 * m_b * v_in * v_in / k_c) ** 0.4
+    return HERTZ_TIME * alpha_m / v_in
+
 
 @kernel_njit
 def contact_force(alpha, alpha_m, F_m, k_c, crook):

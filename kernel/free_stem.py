@@ -78,10 +78,11 @@ def kinetic_energy(node: np.ndarray, vw: np.ndarray, vth: np.ndarray) -> float:
     return float(0.5 * np.sum(node[Y.N_M] * vw * vw) + 0.5 * np.sum(node[Y.N_J] * vth * vth))
 
 
-def coarse_state(fine, coarse, carry, lk, nd, h_f: float, elastic: bool):
+def coarse_state(fine, coarse, carry, lk, nd, h_f: float, h_c: float, elastic: bool):
     """The coarse chain's (carry, Links, Nodes) from the fine run's handed-on state; see
     the module docstring.  ``h_f`` [s]: the fine run's step (its last drift is undone to
-    get the positions at x_n, where the moments and strains were taken)."""
+    get the positions at x_n, where the moments and strains were taken); ``h_c`` [s]: the
+    coarse run's (the handed-on velocities are moved to its half step)."""
     xf = fine.node[Y.N_X]
     xc = coarse.node[Y.N_X]
     idx = node_map(xf, xc)
@@ -110,6 +111,19 @@ def coarse_state(fine, coarse, carry, lk, nd, h_f: float, elastic: bool):
     vth_sync = nd.vth_sync[idx] + (vth - nd.vth[idx])
     if nr < nn:                     # the half model's mid-span rotation is held
         vth_sync[nr:] = 0.0
+    # The velocities are v(t_{n+1} - h_f/2); the coarse run's first kick, at t_{n+1}, takes
+    # them as v(t_{n+1} - h_c/2): moved by (h_f - h_c)/2 times the acceleration of the
+    # fine run's last kick, 2 (v_{n+1/2} - v_n) / h_f.  Left as they were, a leapfrog
+    # whose step changes errs at first order there (the residual after the hand-over
+    # grew with the step ratio: 2.2e-3 at a coarse step twice the fine one, 1.2e-4 at
+    # about the same, stepping = implicit).
+    m_f = fine.node[Y.N_M]
+    vw_sync = np.sign(nd.vw) * np.sqrt(2.0 * nd.e_kin / np.where(m_f > 0, m_f, 1.0))
+    shift = (h_f - h_c) / h_f
+    vw_c = vw + shift * (nd.vw - vw_sync)[idx]
+    vth_c = vth + shift * (nd.vth - nd.vth_sync)[idx]
+    if nr < nn:
+        vth_c[nr:] = 0.0
     M = np.add.reduceat(lk.M * lf, starts) / np.add.reduceat(lf, starts)
     phi_prev = th_n[1:] - th_n[:-1]
     s_prev = w_n[1:] - w_n[:-1] - 0.5 * l * (th_n[:-1] + th_n[1:])
@@ -129,18 +143,16 @@ def coarse_state(fine, coarse, carry, lk, nd, h_f: float, elastic: bool):
     nodes = new_nodes(nn, nr)
     nodes.w[:] = w
     nodes.th[:] = th
-    nodes.vw[:] = vw
-    nodes.vth[:] = vth
+    nodes.vw[:] = vw_c
+    nodes.vth[:] = vth_c
     nodes.vth_sync[:] = vth_sync
-    nodes.vth_pad[1:nr + 1] = vth[:nr]
+    nodes.vth_pad[1:nr + 1] = vth_c[:nr]
     nodes.fd_ends[:] = nd.fd_ends
     # the kinetic energies at t_n, from the centred velocities as the loop takes them: the
     # fine chain's is the carry's; the coarse chain's from the same centred velocities at
     # its nodes (translations: their magnitude from the fine run's e_kin, the sign of
     # v_{n+1/2}).  What the coarse chain cannot carry (the fine chain's shortest waves) is
     # booked here, not lost from the balance.
-    m_f = fine.node[Y.N_M]
-    vw_sync = np.sign(nd.vw) * np.sqrt(2.0 * nd.e_kin / np.where(m_f > 0, m_f, 1.0))
     jump = carry.ke_stem - kinetic_energy(coarse.node, vw_sync[idx], vth_sync)
     return carry._replace(E_shift=carry.E_shift + jump), links, nodes
 

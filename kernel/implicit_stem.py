@@ -244,3 +244,4 @@ def held_energy(vw, vth, l, e_s, e_b):
         r = vth[a + 1] - vth[a]
         e += e_s[a] * sd * sd + e_b[a] * r * r
     return e
+

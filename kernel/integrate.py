@@ -285,6 +285,9 @@ def steps(conn, node, inp, pr, lk, nd, hr_pad, hb_pad, tri, tri_lo, tri_hi, fac,
         damping_work(vth_sync, cd, dphi, md_prev, e_damp)
         ke_stem, W_bend, W_shear, W_damp = add_step_terms(e_kin, e_rot, e_bend, e_shear,
                                                           e_damp, W_bend, W_shear, W_damp)
+        # with implicit terms the scheme's kinetic energy is that of M + h^2/4 K (the
+        # energy the implicit term holds: implicit_stem.py, motion.implicit_bending_energy)
+        ke_stem += E_held
 
         # ---- peaks: the largest |M| and the rupture test
         cand = no_rupture()
@@ -306,7 +309,7 @@ def steps(conn, node, inp, pr, lk, nd, hr_pad, hb_pad, tri, tri_lo, tri_hi, fac,
         v_b = vb_new
         W_ext = E_in - 0.5 * m_b * vb_sync * vb_sync
         resid = residual(W_ext, W_bend, W_shear, W_cont, ke_stem, W_damp,
-                         W_supp + E_shift + E_held, E_in)
+                         W_supp + E_shift, E_in)
         if resid > resid_max:
             resid_max = resid
 

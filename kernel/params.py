@@ -95,24 +95,30 @@ class ModelParams:
         "implicit", "", "time treatment of the bending damping: implicit = centred "
         "(Crank-Nicolson) damping force, stable at the undamped step; explicit = lagged "
         "damping force, needs a step about 20x smaller at N = 81", ("implicit", "explicit"))
-    # the default: 1.7x the explicit step at every N, dp_norm moved by at most 1e-5 at
-    # N = 321 (benchmarks/results/discretization_front.md)
+    # the default: the time-against-error front on three samples
+    # (benchmarks/results/discretization_front.md; docs/model.md section 12)
     stepping: str = _opt(
-        "implicit_bending", "", "time stepping of the rotations: explicit = leapfrog on every force "
+        "implicit", "", "time stepping of the stem: explicit = leapfrog on every force "
         "(docs/model.md section 6; the step bounded by the stiffest bending slope); "
         "implicit_bending = the bending moments in the rotation equations on the average-"
         "acceleration (trapezoidal) rule with each connection's stiffest slope, the rest "
-        "leapfrog: the step is bounded by shear, contact and supports only (needs "
-        "damping = implicit); implicit = the stem's shear and bending on that rule too, one "
-        "block-tridiagonal solve per step (kernel/implicit_stem.py), the contact and the "
-        "supports' springs explicit: the step is step_factor times the explicit step "
-        "without bending, within the contact's and the springs' stability limit",
+        "leapfrog: the step is bounded by shear, contact and supports only; implicit = the "
+        "stem's shear and bending on that rule, one block-tridiagonal solve per step "
+        "(kernel/implicit_stem.py), the contact and the supports' springs explicit: the step "
+        "is step_factor times the shear-bounded one, within the contact's and the springs' "
+        "stability limit.  Both implicit choices need damping = implicit",
         ("explicit", "implicit_bending", "implicit"))
     step_factor: float = _opt(
-        4.0, "1", "stepping = implicit: the step as a multiple of the stable step of the "
-        "chain's shear (the explicit scheme without bending; it scales with the segment "
-        "length, so error control's levels coarsen the step with the chain), capped at "
-        "the contact's and the supports' stability limit")
+        3.0, "1", "stepping = implicit: the step as a multiple of the stable step of the "
+        "chain's shear alone (the explicit limit without bending; it scales with the segment "
+        "length, so error control's levels coarsen the step with the chain and its estimate "
+        "holds the time error too), capped by contact_steps and at the contact's and the "
+        "supports' stability limit")
+    contact_steps: float = _opt(
+        40.0, "1", "stepping = implicit: least steps in the Hertz contact duration of the "
+        "block on a rigid stem (a lower bound of the contact's) at N = 81, in proportion "
+        "at other N (the step stays proportional to the segment length); it binds for "
+        "light or fast blocks, whose short contact the shear-scaled step would not resolve")
     moment_estimate: str = _opt(
         "midspan", "", "where |M| is checked against M_Elast and M_Rupt: connections = at the "
         "connection centres only (half a segment from the load, so M_max converges at first "
@@ -329,6 +335,12 @@ def _validate(p: ModelParams) -> None:
                              "or stepping=explicit)")
     if not p.step_factor > 0:
         raise ParameterError(f"step_factor={p.step_factor!r}: must be > 0")
+    if not p.contact_steps > 0:
+        raise ParameterError(f"contact_steps={p.contact_steps!r}: must be > 0")
+    for name in ("step_factor", "contact_steps"):
+        if p.stepping != "implicit" and getattr(p, name) != option_default(name):
+            raise ParameterError(f"{name}={getattr(p, name)!r} with stepping={p.stepping}: it "
+                                 "sets the step of stepping=implicit only")
     if p.N < 3 or p.N % 2 == 0:
         raise ParameterError(f"N={p.N!r}: must be an odd integer >= 3 (a node at mid-span)")
     if p.free_stem_nodes and p.free_stem_nodes < 5:

@@ -92,7 +92,7 @@ def _free_stem_coarse(case, params, series_dt, scene, carry, lk, nd, contacts, s
                               dp_tolerance=0.0)
     coarse = build_scene(case, coarse_p, series_dt, free=True)
     carry, links, nodes = coarse_state(scene.stem, coarse.stem, carry, lk, nd, scene.dt,
-                                       params.bending == "elastic")
+                                       coarse.dt, params.bending == "elastic")
     t_next = carry.t_origin + carry.n_first * scene.dt
     carry, n_steps = go_on(carry, t_next, coarse.dt, params.t_max)
     inputs = coarse.inputs._replace(n_steps=n_steps, cut_at=0)

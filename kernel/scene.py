@@ -15,8 +15,8 @@ import numpy as np
 
 from . import layout as Y
 from .case import Case
-from .contact import contact_modulus
-from .params import ModelParams
+from .contact import contact_modulus, hertz_contact_time
+from .params import N_DEFAULT, ModelParams
 from .supports import KIND_CABLE, KIND_PINNED, KIND_SPRING, kind_code, support_flexibility
 from .stepsize import (chain_gershgorin_rows, contact_tangent_bound, omega_max_bound,
                        omega_max_bound_between, stable_dt)
@@ -293,6 +293,25 @@ def _omega_bound(stem: Stem, rows: np.ndarray, m_mid: float, k_t: float, m_b: fl
     return omega_max_bound_between(rows, m_mid, stem.node[Y.N_M, j + 1], stem.xi, k_t, m_b, j)
 
 
+def _implicit_step(stem: Stem, p: ModelParams, dt_shear: float, m_mid: float, k_t: float,
+                   m_b: float, k_c: float, v_in: float, free: bool) -> tuple[float, float]:
+    """The step [s] of ``stepping = implicit`` and the bound [rad/s] it keeps below.
+
+    Its scale is the shear-bounded step ``dt_shear`` times ``step_factor``, and it resolves
+    the contact: at most the rigid-stem Hertz duration over ``contact_steps``, both in
+    proportion to the segment length (relative to N = 81), so that error control's levels
+    halve the step with the segments; then at most the stability limit of what stays
+    explicit, the contact spring and the supports' springs."""
+    dt = p.step_factor * dt_shear
+    if not free:
+        scale = float(stem.conn[Y.C_L].min()) / (p.L / (N_DEFAULT - 1))
+        dt = min(dt, hertz_contact_time(k_c, m_b, v_in) / p.contact_steps * scale)
+    omega_e = _omega_bound(stem, stem.explicit_rows, m_mid, k_t, m_b)
+    if omega_e > 0.0:
+        dt = min(dt, stable_dt(omega_e, p.dt_safety, p.beta, True))
+    return dt, omega_e
+
+
 def build_scene(case: Case, p: ModelParams, series_dt: float = 0.0, cut_at: int = 0,
                 free: bool = False) -> Scene:
     """Arrays and step for ``case``; ``series_dt`` [s] > 0 asks for time histories sampled
@@ -312,13 +331,7 @@ def build_scene(case: Case, p: ModelParams, series_dt: float = 0.0, cut_at: int 
     omega = _omega_bound(stem, stem.gershgorin_rows, m_mid, k_t, m_b)
     dt = stable_dt(omega, p.dt_safety, p.beta, p.damping == "implicit")
     if p.stepping == "implicit":
-        # the chain's shear sets the step's scale (it goes with l); the contact and the
-        # supports' springs, still explicit, its stability limit
-        omega_e = _omega_bound(stem, stem.explicit_rows, m_mid, k_t, m_b)
-        dt = p.step_factor * dt
-        if omega_e > 0.0:
-            dt = min(dt, stable_dt(omega_e, p.dt_safety, p.beta, True))
-            omega = omega_e
+        dt, omega = _implicit_step(stem, p, dt, m_mid, k_t, m_b, k_c, case.v_in, free)
     n_steps = int(math.ceil(p.t_max / dt))
     rec_every = max(1, int(round(series_dt / dt))) if series_dt > 0 else 0
 

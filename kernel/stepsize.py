@@ -75,6 +75,12 @@ def chain_gershgorin_rows(conn: np.ndarray, node: np.ndarray, half: bool,
     cols = np.clip(cols, 0, ndof - 1)
     scaled = np.abs(band) / np.sqrt(mass[:, None] * mass[cols])
     scaled[~(inside & free[cols])] = 0.0
+    if half and implicit_bending:
+        # the mirror node's w row as the full chain's (its couplings on both sides, to
+        # neighbours of twice its half-model mass: sqrt(2) times the half model's), so
+        # that the step does not depend on the model; with the bending in the bound the
+        # rotations' rows are the largest and this row never sets it
+        scaled[2 * contact_node, [0, 1, 2, 4, 5, 6]] *= math.sqrt(2.0)
     rows = scaled.sum(axis=1)
     rows[~free] = 0.0
     return rows

@@ -19,6 +19,7 @@ def chain_reference():
     """Independent assembly of the docs/model.md chain (helpers/chain_reference.py)."""
     import chain_reference as _chain
     return SimpleNamespace(symmetric_frequencies=_chain.symmetric_frequencies,
+                           scheme_frequencies=_chain.scheme_frequencies,
                            omega_max=_chain.omega_max)
 
 

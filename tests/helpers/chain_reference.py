@@ -67,6 +67,31 @@ def symmetric_frequencies(D_t, p, n_modes=3):
     return _omegas(K, m)[:n_modes]
 
 
+def scheme_frequencies(D_t, p, dt, n_modes=3):
+    """The angular frequencies [rad/s] at which the time loop shows the chain's lowest
+    ``n_modes`` symmetric modes (elastic bending at MOE, undamped) with step ``dt`` [s].
+
+    explicit: leapfrog on M x'' = -K x, seen at (2/dt) asin(omega dt/2);
+    implicit_bending: the bending stiffness K_b (at the stiffest slope, max(MOE, E_Unld)) on
+    the average-acceleration rule, (M + dt^2/4 K_b)(x_{n+1} - 2 x_n + x_{n-1}) = -dt^2 K x_n:
+    the leapfrog map of the generalized eigenvalues of (K, M + dt^2/4 K_b);
+    implicit: all of K that way, K_b and the shear (Newmark's average acceleration when
+    the stiffest slope is MOE): the same map with M + dt^2/4 (K_s + K_b)."""
+    K, m, _ = _assemble(D_t, p, half=True)
+    M_eff = np.diag(m)
+    if p.stepping != "explicit":
+        K_s = _assemble(D_t, p, half=True, k_bend=0.0)[0]
+        K_b = _assemble(D_t, p, half=True, k_bend=max(p.MOE, p.E_Unld))[0] - K_s
+        K_i = K_b if p.stepping == "implicit_bending" else K_s + K_b
+        M_eff = M_eff + dt * dt / 4.0 * K_i
+    # symmetric generalized eigenproblem K v = Omega^2 M_eff v, by Cholesky of M_eff
+    C = np.linalg.cholesky(M_eff)
+    Ci = np.linalg.inv(C)
+    ev = np.sort(np.linalg.eigvalsh(Ci @ K @ Ci.T))
+    om = np.sqrt(np.clip(ev, 0.0, None))[:n_modes]
+    return 2.0 / dt * np.arcsin(om * dt / 2.0)
+
+
 def omega_max(D_t, p, *, half, k_bend=None, contact=None):
     """Highest angular frequency [rad/s] of the chain (and block, with ``contact``)."""
     K, m, _ = _assemble(D_t, p, half=half, k_bend=k_bend, contact=contact)

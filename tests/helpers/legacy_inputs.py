@@ -23,7 +23,8 @@ _BOOL = {"crook", "keep_memory", "elastic", "centred_damping", "half", "early_st
 def from_legacy(sc: np.ndarray) -> Y.LoopInputs:
     """LoopInputs from a stored slot array; the inputs added since get the values that
     leave the old behaviour: pinned supports, a hit on the contact node (xi = 0) whose
-    right-hand moment weights are the left-hand ones from connection ic on, no cut."""
+    right-hand moment weights are the left-hand ones from connection ic on, no cut, the
+    explicit step."""
     assert len(sc) == len(SLOTS), len(sc)
     f = {}
     for (name, k), v in zip(SLOTS, sc):
@@ -35,7 +36,7 @@ def from_legacy(sc: np.ndarray) -> Y.LoopInputs:
     f["mid_weights"] = tuple(f["mid_weights"])
     return Y.LoopInputs(**f, xi=0.0, right_offset=0, right_weights=f["mid_weights"],
                         support_kind=0, k_support=0.0, c_support=0.0, s_support=0.0,
-                        cut_at=0, implicit_bending=False)
+                        cut_at=0, implicit_bending=False, implicit_stem=False)
 
 
 def to_legacy(inp: Y.LoopInputs) -> np.ndarray:

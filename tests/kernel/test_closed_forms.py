@@ -128,14 +128,16 @@ def test_quasi_static_midspan_moment(estimate):
 # ------------------------------------------------------------------------ frequencies
 
 
-def test_odd_mode_frequencies(chain_reference):
+@pytest.mark.parametrize("stepping", ["explicit", "implicit_bending", "implicit"])
+def test_odd_mode_frequencies(chain_reference, stepping):
     """Free vibration after a short light impact: peaks of w_mid(t) at the frequencies of
-    modes 1, 3, 5 (Timoshenko closed form; chain eigenvalues with leapfrog dispersion)."""
+    modes 1, 3, 5 (Timoshenko closed form; chain eigenvalues through each time stepping's
+    own dispersion)."""
     D_t, N = 0.8, 81
     # Light (4.2 kg), fast block: a ~2.5 ms contact, far shorter than the mode-5 period
     # (5.4 ms), so all three modes are excited; elastic, undamped, so they ring on.
     p = ModelParams(N=N, bending="elastic", beta=0.0, contact_unloading="hertz",
-                    early_stop=False, t_max=2.0, rho_b=300.0)
+                    early_stop=False, t_max=2.0, rho_b=300.0, stepping=stepping)
     r = simulate(Case(D_b=0.3, D_t=D_t, v_in=10.0), p, series_dt=1e-4)
     assert r.n_contacts == 1 and r.status in ("ok", "unresolved")
     assert r.contacts[0, 1] < 5e-3
@@ -150,28 +152,37 @@ def test_odd_mode_frequencies(chain_reference):
     f_meas = spectral_peaks(t, w, om_timo / (2 * math.pi))
     om_meas = 2 * math.pi * f_meas
 
-    # (1) The chain of docs/model.md section 2 (the stem chain), assembled independently, integrated by
-    # leapfrog: a mode omega is seen at (2/dt) asin(omega dt/2).  The 2 s window spans
-    # 17 periods of mode 1; the Hann-window peak estimate is then biased by < 1e-5
-    # relative (leakage of the other peaks, 16x zero padding).
-    om_chain = chain_reference.symmetric_frequencies(D_t, p, 3)
-    om_leap = 2.0 / r.dt * np.arcsin(om_chain * r.dt / 2.0)
-    err_chain = om_meas / om_leap - 1.0
+    # (1) The chain of docs/model.md section 2 (the stem chain), assembled independently,
+    # integrated by the run's scheme: leapfrog shows a mode omega at (2/dt) asin(omega
+    # dt/2); the implicit terms first lower it to that of the mass M + dt^2/4 K_implicit
+    # (chain_reference.scheme_frequencies; for stepping = implicit that is Newmark's
+    # average acceleration, (2/dt) atan(omega dt/2)).  The 2 s window spans 17 periods of
+    # mode 1; the Hann-window peak estimate is then biased by < 1e-5 relative (leakage of
+    # the other peaks, 16x zero padding).
+    om_scheme = chain_reference.scheme_frequencies(D_t, p, r.dt, 3)
+    err_chain = om_meas / om_scheme - 1.0
 
     # (2) Timoshenko closed form.  The lumped chain converges at second order; its
     # eigenvalues follow a relative error <= (k_n l)^2 / 24 (k_n = n pi / L), so allow
-    # twice that, plus the leapfrog dispersion (omega dt)^2/24 and the peak estimate.
+    # twice that, plus the time stepping's dispersion, (omega dt)^2/24 for leapfrog and at
+    # most (omega dt)^2/12 with the implicit terms, and the peak estimate.
     l = L / (N - 1)
-    tol = (modes * math.pi / L * l) ** 2 / 12.0 + (om_timo * r.dt) ** 2 / 24.0 + 1e-5
+    disp = 24.0 if stepping == "explicit" else 12.0
+    tol = (modes * math.pi / L * l) ** 2 / 12.0 + (om_timo * r.dt) ** 2 / disp + 1e-5
     err_timo = om_meas / om_timo - 1.0
     err_eb = om_meas / om_eb - 1.0
     for n, f, et, ee, ec, tl in zip(modes, f_meas, err_timo, err_eb, err_chain, tol):
-        print(f"mode {n}: {f:9.4f} Hz; vs Timoshenko {et:+.2e} (tol {tl:.1e}), "
-              f"vs Euler-Bernoulli {ee:+.3%}, vs chain+leapfrog {ec:+.1e}")
+        print(f"{stepping} mode {n}: {f:9.4f} Hz; vs Timoshenko {et:+.2e} (tol {tl:.1e}), "
+              f"vs Euler-Bernoulli {ee:+.3%}, vs chain+scheme {ec:+.1e}")
     assert np.all(np.abs(err_chain) < 1e-5)
     assert np.all(np.abs(err_timo) < tol)
     # the stem is stubby enough that Euler-Bernoulli is rejected for every mode
     assert np.all(np.abs(err_eb) > tol)
+    if stepping != "explicit":
+        # the implicit terms' own dispersion is seen: the explicit map would miss mode 5
+        om_leap = 2.0 / r.dt * np.arcsin(
+            chain_reference.symmetric_frequencies(D_t, p, 3) * r.dt / 2.0)
+        assert abs(om_meas[2] / om_leap[2] - 1.0) > 1e-4
 
 
 # ------------------------------------------------------------------------- rigid stem
@@ -186,8 +197,8 @@ def rigid_stem_params(**kw):
     # and the step, are unchanged, while its mid-span moves 1e6 times less (w_mid_max /
     # alpha_max ~ 4e-6 below).  kappa G scales with MOE, so shear is stiff too.
     S = 1e6
-    return ModelParams(N=41, rho_t=1200.0 * S, MOE=9.2e9 * S, bending="elastic", beta=0.0,
-                       **kw)
+    return ModelParams(**{"N": 41, "rho_t": 1200.0 * S, "MOE": 9.2e9 * S,
+                          "bending": "elastic", "beta": 0.0, **kw})
 
 
 def hand_contact_stiffness(D_b, D_t):
@@ -200,10 +211,14 @@ def test_hertz_constant_matches_model_md():
     assert round(HERTZ_TIME, 3) == 2.943
 
 
+@pytest.mark.parametrize("stepping", ["explicit", "implicit"])
 @pytest.mark.parametrize("unloading", ["hertz", "crook"])
-def test_rigid_stem_hertz_impact(unloading):
+def test_rigid_stem_hertz_impact(unloading, stepping):
     case = Case(D_b=0.8, D_t=0.6, v_in=10.0)
-    p = rigid_stem_params(contact_unloading=unloading)
+    # the implicit step resolves the contact with contact_steps (40) x (N - 1)/80 steps:
+    # at N = 161, 80 (the explicit step at N = 41 takes ~250)
+    p = rigid_stem_params(contact_unloading=unloading, stepping=stepping,
+                          **({"N": 161} if stepping == "implicit" else {}))
     k_c = hand_contact_stiffness(case.D_b, case.D_t)
     assert contact_stiffness(case, p) == pytest.approx(k_c, rel=1e-12)
     m_b = 2800.0 * math.pi * case.D_b ** 3 / 6.0
@@ -215,8 +230,8 @@ def test_rigid_stem_hertz_impact(unloading):
           f"t_c v/(2.9432 alpha_m) - 1 = {r.t_c * case.v_in / (HERTZ_TIME * alpha_m) - 1:+.2e}, "
           f"-v_out/v_in = {-r.v_out / case.v_in:.6f}, stem share {stem_share:.1e}")
     # Tolerance 1e-4: the stem's motion perturbs alpha by its share (~4e-6, checked), and
-    # the step (dt / t_c ~ 4e-3) errs by O((dt/t_c)^2) ~ 2e-5 on the peak and on the
-    # interpolated separation instant.
+    # the step (dt / t_c ~ 4e-3, implicit 1.2e-2) errs by O((dt/t_c)^2) ~ 2e-5 on the peak
+    # and on the interpolated separation instant.
     assert stem_share < 1e-5
     assert r.alpha_max == pytest.approx(alpha_m, rel=1e-4)
     if unloading == "hertz":

@@ -65,7 +65,8 @@ def test_default_scenes_equal_the_undecayed_reference_bit_for_bit():
     base, cases = _reference_cases()
     assert len(cases) == 26
     for name, D_b, D_t, v_in, opts, series_dt in cases:
-        sc = build_scene(Case(D_b, D_t, v_in), base.replace(**opts), series_dt)
+        sc = build_scene(Case(D_b, D_t, v_in), base.replace(stepping="explicit", **opts),
+                         series_dt)
         conn, node, s = ref[f"{name}/conn"], ref[f"{name}/node"], ref[f"{name}/sc"]
         assert np.array_equal(sc.stem.conn[:conn.shape[0]], conn), name
         assert np.array_equal(sc.stem.node[:node.shape[0]], node), name
@@ -208,33 +209,39 @@ def test_rupture_moment_is_the_cores():
 DECAYED = ModelParams(decay_depth=0.08, rho_decayed=600.0, E_R2_decayed=60e6)
 
 
+@pytest.mark.parametrize("stepping, knob, values, bound", [
+    ("explicit", "dt_safety", (0.8, 0.4, 0.2), 2e-6),
+    # the implicit step is about 5x the explicit one at N = 41 (measured 2.4e-5, 3.5e-5)
+    ("implicit", "step_factor", (3.0, 1.5, 0.75), 5e-5)], ids=["explicit", "implicit"])
 @pytest.mark.parametrize("unloading", ["hertz", "crook"])
-def test_energy_residual_second_order_with_a_decayed_shell(unloading):
+def test_energy_residual_second_order_with_a_decayed_shell(unloading, stepping, knob, values,
+                                                           bound):
     """beta = 0, elastic bending: residual(dt) ~ dt^2 on a decayed stem (0.915/0.575)."""
     res, dts = [], []
-    for s in (0.8, 0.4, 0.2):
+    for s in values:
         r = simulate(Case(0.915, 0.575, 5.0),
-                     DECAYED.replace(N=41, bending="elastic", beta=0.0, dt_safety=s,
-                                     contact_unloading=unloading))
+                     DECAYED.replace(N=41, bending="elastic", beta=0.0, stepping=stepping,
+                                     contact_unloading=unloading, **{knob: s}))
         assert r.status == "ok"
         res.append(r.energy_residual)
         dts.append(r.dt)
     order = np.log(np.array(res[:-1]) / res[1:]) / np.log(np.array(dts[:-1]) / dts[1:])
     print(f"{unloading}: residuals {res}, orders {order}")
-    assert np.all((order > 1.8) & (order < 2.2)) and res[-1] < 2e-6
+    assert np.all((order > 1.8) & (order < 2.2)) and res[-1] < bound
 
 
 @pytest.mark.parametrize("case", [Case(0.575, 0.75, 5.0), Case(0.915, 0.575, 5.0),
                                   Case(1.175, 0.60, 5.0)], ids=str)
 def test_default_residual_small_with_a_decayed_shell(case):
-    # the integration's residual, on one chain (see test_energy.test_default_residual_small)
+    # the integration's residual, on one chain (see test_energy.test_default_residual_small:
+    # the implicit step's bound; measured 4.2e-5 .. 3.2e-4)
     r = simulate(case, DECAYED.replace(free_stem_nodes=0))
     assert r.status in ("ok", "ruptured")
-    assert 0.0 < r.energy_residual < 1e-4
-    # every reported term closes the balance
+    assert 0.0 < r.energy_residual < 1e-3
+    # every reported term closes the balance, to within the reported residual
     v = r.values
     closing = v["W_Int"] + v["W_Cont"] + v["dE_k_stem"] + v["W_Damp"] + v["W_Supp"]
-    assert abs(v["W_Ext"] - closing) / v["E_in"] < 1e-4
+    assert abs(v["W_Ext"] - closing) / v["E_in"] <= v["energy_residual"] + 1e-12
 
 
 @pytest.mark.parametrize("case,options", [
@@ -249,13 +256,14 @@ def test_hard_cases_stay_finite_with_a_decayed_shell(case, options):
     # coarser chain adds the hand-over's start, which no step size removes)
     p = ModelParams(decay_depth=d, free_stem_nodes=0, **options)
     r = simulate(case, p)
-    # The softer core lets the derived step grow (stiffest: 6.8e-5 s against 3.8e-5 s
-    # undecayed) while the contact stays as stiff, so the O((omega dt)^2) residual of the
-    # stiffest contact rises to 1.3e-4 of E_in (4.5e-5 undecayed); it is still the
-    # integration error: halving the step divides it by ~4 (checked below).
-    assert_sane(r, residual=2e-4)
+    # The softer core lets the derived step grow (stiffest, explicit step: 6.8e-5 s against
+    # 3.8e-5 s undecayed) while the contact stays as stiff, so the O((omega dt)^2) residual
+    # of the stiffest contact rises to 1.3e-4 of E_in (4.5e-5 undecayed), 1.8e-3 with the
+    # implicit step (the default, about 3x longer still); it is still the integration
+    # error: halving the step divides it by ~4 (checked below).
+    assert_sane(r, residual=2.5e-3)
     if r.energy_residual > 1e-4:
-        finer = simulate(case, p.replace(dt_safety=p.dt_safety / 2))
+        finer = simulate(case, p.replace(step_factor=p.step_factor / 2))
         assert finer.energy_residual < r.energy_residual / 3
     assert r.M_Rupt == pytest.approx(
         72.7e6 * math.pi * (case.D_t - 2 * d) ** 3 / 32, rel=1e-14)

@@ -19,15 +19,23 @@ from kernel.run import simulate_once as simulate
 REFERENCE = [Case(0.575, 0.75, 5.0), Case(0.915, 0.575, 5.0), Case(1.175, 0.60, 5.0)]
 
 
+# (stepping, the option that halves the step, its values, the residual bound at the
+# smallest step): the implicit step is about 5x the explicit one at N = 41 (25x the
+# residual: measured 2.2e-5 .. 3.5e-5 there)
+STEP_HALVING = [("explicit", "dt_safety", (0.8, 0.4, 0.2), 2e-6),
+                ("implicit", "step_factor", (3.0, 1.5, 0.75), 5e-5)]
+
+
+@pytest.mark.parametrize("stepping, knob, values, bound", STEP_HALVING,
+                         ids=[s[0] for s in STEP_HALVING])
 @pytest.mark.parametrize("unloading", ["hertz", "crook"])
-def test_residual_second_order_in_dt(unloading):
+def test_residual_second_order_in_dt(unloading, stepping, knob, values, bound):
     """beta = 0, elastic bending: residual(dt) ~ dt^2 (two contacts, case 0.915/0.575)."""
     case = Case(0.915, 0.575, 5.0)
-    safeties = (0.8, 0.4, 0.2)
     res, dts = [], []
-    for s in safeties:
-        r = simulate(case, ModelParams(N=41, bending="elastic", beta=0.0, dt_safety=s,
-                                       contact_unloading=unloading))
+    for s in values:
+        r = simulate(case, ModelParams(N=41, bending="elastic", beta=0.0, stepping=stepping,
+                                       contact_unloading=unloading, **{knob: s}))
         assert r.status == "ok" and r.n_contacts == 2
         res.append(r.energy_residual)
         dts.append(r.dt)
@@ -38,19 +46,21 @@ def test_residual_second_order_in_dt(unloading):
     # leapfrog + trapezoidal works are second order; the residual is their O(dt^2) error
     # (already in the asymptotic range at these steps: the measured orders are 2.000)
     assert np.all((order > 1.8) & (order < 2.2))
-    assert res[-1] < 2e-6
+    assert res[-1] < bound
 
 
+@pytest.mark.parametrize("stepping, bound", [("explicit", 1e-4), ("implicit", 1e-3)])
 @pytest.mark.parametrize("case", REFERENCE, ids=lambda c: f"{c.D_b}-{c.D_t}")
-def test_default_residual_small(case):
+def test_default_residual_small(case, stepping, bound):
     # the integration's residual, on one chain (the free stem on a coarser one adds the
     # hand-over's start: tests/kernel/test_free_stem.py)
-    r = simulate(case, ModelParams(free_stem_nodes=0))
+    r = simulate(case, ModelParams(free_stem_nodes=0, stepping=stepping))
     print(f"{case}: residual {r.energy_residual:.2e}, status {r.status}, "
           f"{r.n_contacts} contact(s)")
     assert r.status == "ok"
-    # the derived step gives an O((omega dt)^2) residual, measured 3e-6..2.2e-5 here
-    assert 0.0 < r.energy_residual < 1e-4
+    # the derived step gives an O((omega dt)^2) residual, measured 3e-6..2.2e-5 here with
+    # the explicit step, 7.5e-5..5.4e-4 with the implicit one (5x longer at N = 81)
+    assert 0.0 < r.energy_residual < bound
 
 
 SIGN_CASES = REFERENCE + [

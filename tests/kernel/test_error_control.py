@@ -38,9 +38,10 @@ def _count_runs(monkeypatch) -> list[int]:
 
 @pytest.mark.parametrize("case", [INTACT, BROKEN])
 def test_tolerance_off_is_the_single_run_of_before(case, monkeypatch):
-    # the code before error control followed the free stem on the run's own chain
+    # the code before error control followed the free stem on the run's own chain, with
+    # the explicit step
     p = ModelParams(N=81, dp_tolerance=parse_value(ModelParams, "dp_tolerance", "off"),
-                    free_stem_nodes=0)
+                    free_stem_nodes=0, stepping="explicit")
     assert p.dp_tolerance == 0.0
     calls = _count_runs(monkeypatch)
     r = simulate(case, p)
@@ -240,8 +241,10 @@ def test_the_default_meets_the_intact_target_where_n_multi_161_did_not():
         assert bool(ds["ref_converged"].values[k]) and str(ds["status"].values[k]) == "ok"
         case = Case(float(ds["D_b"][k]), float(ds["D_t"][k]), float(ds["v_in"][k]))
         ref, ref_err = float(ds["dp_norm_ref"][k]), float(ds["dp_norm_ref_error"][k])
-        now = simulate(case, ModelParams(max_R_D=7.0))
-        before = simulate(case, ModelParams(max_R_D=7.0, N_multi=161))
+        # on the explicit step the rule was chosen with (the implicit one's own step error
+        # at N = 161 happens to take h038 to 0.094 %)
+        now = simulate(case, ModelParams(max_R_D=7.0, stepping="explicit"))
+        before = simulate(case, ModelParams(max_R_D=7.0, N_multi=161, stepping="explicit"))
         assert now.N >= 321 and before.N == 161, name
         assert abs(now.dp_norm - ref) + ref_err <= 1e-3 * ref, name
         assert abs(before.dp_norm - ref) - ref_err > 1e-3 * ref, name

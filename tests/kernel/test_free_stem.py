@@ -32,7 +32,7 @@ CASES = [
     (Case(0.6, 0.5, 10.0), {"supports": "spring", "k_support": 5e6, "c_support": 1e4}),
     (Case(0.5759, 0.40, 12.5), {"bending": "elastic"}),
     (Case(0.5759, 0.40, 12.5), {"spacing": "graded", "N": 161}),
-    (Case(0.5759, 0.40, 12.5), {"damping": "explicit", "N": 161}),
+    (Case(0.5759, 0.40, 12.5), {"damping": "explicit", "stepping": "explicit", "N": 161}),
 ]
 
 
@@ -51,7 +51,7 @@ def test_handing_on_to_the_same_chain_gives_the_uncut_run_bit_for_bit(case, opti
                                                    c2, s2, o2)
     assert o2[Y.O_CUT] == 1.0 and o2[Y.O_STEPS] < o1[Y.O_STEPS]
     carry, links, nodes = coarse_state(cut.stem, cut.stem, carry, links, nodes, cut.dt,
-                                       p.bending == "elastic")
+                                       cut.dt, p.bending == "elastic")
     assert carry.E_shift == 0.0
     # on the same chain the clock goes on as it was (the carry's next n)
     n2 += integrate_from(cut.stem.conn, cut.stem.node, cut.inputs._replace(cut_at=0), carry,

@@ -105,7 +105,10 @@ REFINE = [
 @pytest.mark.parametrize("case, options, Ns, p_expected", REFINE,
                          ids=["stiffest", "longest", "rupture-midspan", "rupture-connections"])
 def test_refinement_in_N(case, options, Ns, p_expected):
-    dp = np.array([simulate(case, ModelParams(N=N, **options)).dp_norm for N in Ns])
+    # the explicit step (its dt error is far below the chain's: the order is the chain's);
+    # the implicit step converges to the same limit (test_implicit_limit_is_the_explicit)
+    dp = np.array([simulate(case, ModelParams(N=N, stepping="explicit", **options)).dp_norm
+                   for N in Ns])
     d1, d2 = dp[1] - dp[0], dp[2] - dp[1]
     p = math.log2(abs(d1) / abs(d2))
     extrapolated = dp[2] + d2 / (2 ** p - 1)
@@ -123,11 +126,11 @@ def test_refinement_in_N(case, options, Ns, p_expected):
 def test_refinement_in_dt(case):
     """Halving dt_safety at N = 81.  For the stiffest contact the step error is largest
     and is second order; elsewhere it is far below the chain's spatial error."""
-    dp = np.array([simulate(case, ModelParams(dt_safety=s)).dp_norm
+    dp = np.array([simulate(case, ModelParams(dt_safety=s, stepping="explicit")).dp_norm
                    for s in (0.9, 0.45, 0.225)])
     d1, d2 = dp[1] - dp[0], dp[2] - dp[1]
     p = math.log2(abs(d1) / abs(d2)) if d2 else math.inf
-    spatial = abs(simulate(case, ModelParams(N=161)).dp_norm - dp[0])
+    spatial = abs(simulate(case, ModelParams(N=161, stepping="explicit")).dp_norm - dp[0])
     print(f"{case}: dp_norm(dt_safety=0.9,0.45,0.225) = {dp}, differences {d1:+.2e} "
           f"{d2:+.2e}, p = {p:.2f}; N 81->161 moves it by {spatial:.2e}")
     # the step error is well below the chain's discretization error at the same N
@@ -153,3 +156,40 @@ def test_rupture_outputs_are_taken_at_the_rupture_instant():
     t, F = s["t"], s["F"]
     F_at_rupture = np.interp(r.t_rupture, t, F)
     assert r.F_max == pytest.approx(max(F[t <= r.t_rupture].max(), F_at_rupture), rel=1e-9)
+
+
+@pytest.mark.parametrize("case, options, Ns, p_expected", REFINE,
+                         ids=["stiffest", "longest", "rupture-midspan", "rupture-connections"])
+def test_implicit_limit_is_the_explicit(case, options, Ns, p_expected):
+    """stepping = implicit converges, with N (its step going with the segments), to the
+    uniform explicit chain's limit: the two differ less and less from level to level,
+    and by at most 2e-5 at N = 641 (measured 4e-7 .. 1e-5 on these cases; the explicit
+    chain's own distance from its limit there is 2e-6 .. 3e-4)."""
+    gaps = []
+    for N in (161, 321, 641):
+        a = simulate(case, ModelParams(N=N, stepping="explicit", **options))
+        b = simulate(case, ModelParams(N=N, stepping="implicit", **options))
+        assert (a.status, a.n_contacts, a.group, a.zone) == (b.status, b.n_contacts,
+                                                             b.group, b.zone)
+        gaps.append(abs(a.dp_norm - b.dp_norm))
+    print(f"{case} {options}: |implicit - explicit| at N = 161, 321, 641: {gaps}")
+    assert gaps[2] < gaps[0] and gaps[2] < 2e-5
+
+
+@pytest.mark.parametrize("case", [c for c, *_ in REFINE[:2]],
+                         ids=lambda c: f"{c.D_b}-{c.D_t}-{c.v_in}")
+def test_implicit_step_error_is_second_order(case):
+    """stepping = implicit at N = 81: halving step_factor (3, 1.5, 0.75) shrinks the step
+    error of dp_norm about fourfold where it is large, the stiffest contact (measured p =
+    1.95; there it is not below the chain's error at this N: error control's levels, which
+    halve the step with the segments, estimate the two together); for the longest contact
+    it is at the 1e-6 level and no order shows."""
+    dp = np.array([simulate(case, ModelParams(step_factor=f)).dp_norm
+                   for f in (3.0, 1.5, 0.75)])
+    d1, d2 = dp[1] - dp[0], dp[2] - dp[1]
+    p = math.log2(abs(d1) / abs(d2))
+    print(f"{case}: dp_norm(step_factor 3, 1.5, 0.75) = {dp}, p = {p:.2f}")
+    if case == REFINE[0][0]:
+        assert d1 * d2 > 0 and 1.5 < p < 2.6
+    else:
+        assert abs(d1) < 1e-5

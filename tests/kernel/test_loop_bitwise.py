@@ -8,7 +8,8 @@ beta = 0 to t_max, early_stop off, lagged damping, moments at connections only, 
 321, a cut run, free_stem = escape, off-centre hits on and between nodes, spring and cable
 supports, and time series.  A restructuring that keeps every floating-point operation in
 the same order changes nothing; any reordering shows as a difference in the last bits of
-the energies or the velocities, so the comparison is exact (nan where nan).
+the energies or the velocities, so the comparison is exact (nan where nan).  The set was
+written with the explicit step (``stepping = explicit``), which must stay exactly that loop.
 """
 from __future__ import annotations
 
@@ -26,7 +27,7 @@ from kernel.scene import build_scene
 DATA = Path(__file__).resolve().parent.parent / "data" / "loop_bitwise.npz"
 _ref = np.load(DATA)
 CASES = {row[0]: row[1:] for row in json.loads(str(_ref["cases"]))}
-P = ModelParams(max_R_D=7.0, dp_tolerance=0.0)
+P = ModelParams(max_R_D=7.0, dp_tolerance=0.0, stepping="explicit")
 
 
 def _loop(D_b, D_t, v_in, opts, series_dt, cut_at):

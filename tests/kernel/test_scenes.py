@@ -39,7 +39,9 @@ def test_default_scenes_are_the_reference_inputs():
     ref = np.load(DATA / "kernel_reference.npz")
     P, cases = _reference_cases()
     for name, D_b, D_t, v_in, opts, series_dt in cases:
-        scene = build_scene(Case(D_b, D_t, v_in), P.replace(**opts), series_dt)
+        # the stored inputs are the explicit step's (stepping = explicit)
+        scene = build_scene(Case(D_b, D_t, v_in), P.replace(stepping="explicit", **opts),
+                            series_dt)
         np.testing.assert_array_equal(scene.stem.conn, ref[f"{name}/conn"], err_msg=name)
         np.testing.assert_array_equal(scene.stem.node, ref[f"{name}/node"], err_msg=name)
         inp = scene.inputs

@@ -15,6 +15,9 @@ from kernel.scene import build_scene
 from kernel.stepsize import contact_tangent_bound
 
 CASES = [Case(0.915, 0.575, 5.0), Case(0.575, 0.75, 5.0), Case(0.576, 0.80, 30.0)]
+# the explicit step's bounds and its damping options (stepping = implicit: its own tests
+# at the end)
+EXPLICIT = ModelParams(stepping="explicit")
 
 
 @pytest.mark.parametrize("case", CASES, ids=lambda c: f"{c.D_b}-{c.D_t}-{c.v_in}")
@@ -22,7 +25,7 @@ def test_step_bound_is_above_true_frequency(case, chain_reference):
     """omega_max used for dt bounds the true top frequency of the half chain + contact +
     block (dense eigenvalues of the docs/model.md chain at the stiffest bending slope and the
     contact's largest tangent), and costs little (the bound is within 10 % of it)."""
-    p = ModelParams()
+    p = EXPLICIT
     scene = build_scene(case, p)
     k_t = contact_tangent_bound(scene.k_c, scene.m_b, case.v_in, True)
     om = chain_reference.omega_max(case.D_t, p, half=True, k_bend=max(p.MOE, p.E_Unld),
@@ -36,9 +39,9 @@ def test_step_bound_is_above_true_frequency(case, chain_reference):
 @pytest.mark.parametrize("N", [41, 81])
 @pytest.mark.parametrize("case", CASES, ids=lambda c: f"{c.D_b}-{c.D_t}-{c.v_in}")
 def test_explicit_damping_derived_step_is_stable(case, N):
-    p = ModelParams(N=N, damping="explicit")
+    p = EXPLICIT.replace(N=N, damping="explicit")
     r = simulate(case, p)
-    imp = simulate(case, ModelParams(N=N))
+    imp = simulate(case, EXPLICIT.replace(N=N))
     assert r.status == "ok", r.message
     # the lagged damping force shrinks the limit by sqrt(1 + xi^2) - xi, xi = beta w / 2:
     # about 1/10 at N = 41, 1/20 at N = 81
@@ -63,7 +66,7 @@ def _oversized_step(factor):
 @pytest.mark.parametrize("damping", ["implicit", "explicit"])
 def test_step_above_limit_is_detected(monkeypatch, chain_reference, damping):
     case = Case(0.915, 0.575, 5.0)
-    p = ModelParams(N=41, damping=damping, symmetry="full")
+    p = EXPLICIT.replace(N=41, damping=damping, symmetry="full")
     monkeypatch.setattr(kernel.scene, "stable_dt", _oversized_step(1.3))
     scene = build_scene(case, p)
     # the step really is above the stability limit: 2/omega of the chain's top mode alone
@@ -90,8 +93,8 @@ def test_step_above_limit_is_detected(monkeypatch, chain_reference, damping):
 def test_unpatched_step_is_stable_control():
     """The same run without the patch (the control of the test above)."""
     for damping in ("implicit", "explicit"):
-        r = simulate(Case(0.915, 0.575, 5.0), ModelParams(N=41, damping=damping,
-                                                          symmetry="full"))
+        r = simulate(Case(0.915, 0.575, 5.0), EXPLICIT.replace(N=41, damping=damping,
+                                                                symmetry="full"))
         assert r.status == "ok" and r.energy_residual < 1e-4
 
 
@@ -103,8 +106,8 @@ OUTPUTS = ("dp_norm", "t_c", "F_max", "M_max")
 def test_centred_damping_equals_lagged_damping(case):
     """Centred (implicit) damping at the undamped step against the lagged (explicit) one at
     its ~20x smaller step: the same impact."""
-    imp = simulate(case)
-    exp = simulate(case, ModelParams(damping="explicit"))
+    imp = simulate(case, EXPLICIT)
+    exp = simulate(case, EXPLICIT.replace(damping="explicit"))
     assert exp.dt < imp.dt / 15
     assert (imp.status, imp.n_contacts, imp.group, imp.zone) == \
         (exp.status, exp.n_contacts, exp.group, exp.zone)
@@ -123,9 +126,9 @@ def test_centred_damping_equals_lagged_damping(case):
 
 def test_centred_damping_equals_lagged_damping_at_rupture():
     case = Case(1.24, 0.35, 30.0)
-    imp = simulate(case, series_dt=1e-12)           # series at every step
-    exp = simulate(case, ModelParams(damping="explicit"))
-    exp_half = simulate(case, ModelParams(damping="explicit", dt_safety=0.45))
+    imp = simulate(case, EXPLICIT, series_dt=1e-12)           # series at every step
+    exp = simulate(case, EXPLICIT.replace(damping="explicit"))
+    exp_half = simulate(case, EXPLICIT.replace(damping="explicit", dt_safety=0.45))
     assert imp.status == exp.status == exp_half.status == "ruptured"
     for k in ("t_c", "M_max"):
         assert imp.values[k] == pytest.approx(exp.values[k], rel=1e-4), k
