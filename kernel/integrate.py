@@ -5,7 +5,9 @@ A step from t_n to t_{n+1}, each phase in its own module:
   contact      the indentation at x_n, the force, a contact's start or end (contact.py)
   connections  the bending law, shear and end forces of every connection (connections.py)
   kick         v_{n-1/2} -> v_{n+1/2}: nodes, supported ends, rotations (motion.py,
-               supports.py); the centred velocities at t_n for the kinetic energies
+               supports.py); the centred velocities at t_n for the kinetic energies.
+               With stepping = implicit every node's translation and rotation in one
+               solve instead (implicit_stem.py: LoopInputs.implicit_stem)
   energy       this step's works into their running sums, the residual (energy.py)
   peaks        the largest |M| and the rupture test (peaks.py)
   bookkeeping  extremes, the open contact's record, the series, all taken at the rupture

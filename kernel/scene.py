@@ -274,7 +274,8 @@ class Scene:
     m_b: float                # full block mass [kg]
     k_c: float                # full contact stiffness [N m^-1.5]
     E_in: float               # impact energy [J]
-    omega_max: float          # [rad/s] bound used for dt
+    omega_max: float          # [rad/s] bound used for dt (stepping = implicit: that of the
+    #                           part still explicit, the contact and the supports' springs)
 
 
 def contact_stiffness(case: Case, p: ModelParams) -> float:

@@ -147,3 +147,69 @@ def test_centred_damping_equals_lagged_damping_at_rupture():
     print(f"rupture: F_max {imp.F_max:.6g} vs {exp.F_max:.6g}, one step of growth "
           f"{one_step:.3g} N")
     assert abs(imp.F_max - exp.F_max) <= one_step
+
+
+# ------------------------------------------------------------ stepping = implicit
+
+def _shear_step(case, p):
+    """The stable step of the chain's shear alone (no bending in the bound): the
+    implicit_bending step, at the same dt_safety."""
+    return build_scene(case, p.replace(stepping="implicit_bending", step_factor=3.0,
+                                       contact_steps=40.0)).dt
+
+
+@pytest.mark.parametrize("N", [81, 321])
+@pytest.mark.parametrize("case", CASES, ids=lambda c: f"{c.D_b}-{c.D_t}-{c.v_in}")
+def test_implicit_step_is_the_factor_times_the_shear_step(case, N):
+    """On the grid's blocks the implicit step is step_factor x the shear-bounded step, so
+    it goes with the segment length (error control's levels halve it with them)."""
+    p = ModelParams(N=N)
+    assert p.stepping == "implicit"
+    dt = build_scene(case, p).dt
+    assert dt == pytest.approx(p.step_factor * _shear_step(case, p), rel=1e-12)
+    assert dt > 4 * build_scene(case, EXPLICIT.replace(N=N)).dt
+
+
+def test_implicit_step_resolves_a_short_contact():
+    """A light fast block (a 2.5 ms contact): contact_steps bounds the step, t_H / 40 at
+    N = 81 and half that at 161 (still in proportion to the segments)."""
+    from kernel.contact import hertz_contact_time
+    case = Case(0.3, 0.8, 10.0)
+    for N, share in ((81, 1.0), (161, 0.5)):
+        p = ModelParams(N=N, rho_b=300.0)
+        sc = build_scene(case, p)
+        t_H = hertz_contact_time(sc.k_c, sc.m_b, case.v_in)
+        assert sc.dt == pytest.approx(t_H / p.contact_steps * share, rel=1e-12)
+        assert sc.dt < p.step_factor * _shear_step(case, p)
+
+
+def test_implicit_step_far_beyond_accuracy_is_caught():
+    """With the accuracy bounds lifted (step_factor 100, contact_steps 0.1) the step is the
+    contact spring's stability limit, 37x the explicit step: the contact is then resolved by
+    a handful of steps, and the energy balance says so (status unstable, residual above
+    residual_limit, finite numbers), never a silent dp_norm."""
+    case = Case(0.576, 0.80, 30.0)
+    p = ModelParams(N=81, step_factor=100.0, contact_steps=0.1, dp_tolerance=0.0)
+    sc = build_scene(case, p)
+    assert sc.dt == pytest.approx(p.dt_safety * 2.0 / sc.omega_max, rel=1e-12)
+    assert sc.dt > 20 * build_scene(case, EXPLICIT.replace(N=81)).dt
+    r = simulate(case, p)
+    print(f"dt {sc.dt:.3g} s: {r.status}, residual {r.energy_residual:.2e}: {r.message}")
+    assert r.status == "unstable" and r.energy_residual > p.residual_limit
+    assert math.isfinite(r.energy_residual) and "unstable" in r.message
+    # the default bounds keep that case's residual far below the limit
+    assert simulate(case, p.replace(step_factor=3.0, contact_steps=40.0)).energy_residual \
+        < 0.25 * p.residual_limit
+
+
+@pytest.mark.parametrize("kw, fragment", [
+    (dict(damping="explicit"), "stepping=implicit with damping=explicit"),
+    (dict(stepping="explicit", step_factor=2.0), "step_factor=2.0 with stepping=explicit"),
+    (dict(stepping="implicit_bending", contact_steps=10.0), "contact_steps=10.0 with"),
+    (dict(step_factor=0.0), "step_factor=0.0: must be > 0"),
+    (dict(contact_steps=-1.0), "contact_steps=-1.0: must be > 0"),
+])
+def test_bad_stepping_options_refused(kw, fragment):
+    from kernel import ParameterError
+    with pytest.raises(ParameterError, match=re.escape(fragment)):
+        ModelParams(**kw)
