@@ -80,53 +80,7 @@ def stem_system(m, J, invm, l, ks, kb, cd, h, nr, ends, n_ends, c_support):
                 band[r, k] = 0.0
                 if r + k < n2:
                     band[r + k, k] = 0.0
-    fac = np.zeros((N_FACTORS, nn))
-    p00 = 0.0                          # S_{i-1}^-1 (symmetric)
-    p01 = 0.0
-    p11 = 0.0
-    b00 = b01 = b10 = b11 = 0.0
-    for i in range(nn):
-        d00 = band[2 * i, 0]
-        d01 = band[2 * i + 1, 1]
-        d11 = band[2 * i + 1, 0]
-        if i > 0:
-            # B = A[node i-1, node i] (rows w_{i-1}, th_{i-1}; columns w_i, th_i)
-            b00 = band[2 * i, 2]
-            b10 = band[2 * i, 1]
-            b01 = band[2 * i + 1, 3]
-            b11 = band[2 * i + 1, 2]
-            q00 = p00 * b00 + p01 * b10      # Q = S_{i-1}^-1 B
-            q01 = p00 * b01 + p01 * b11
-            q10 = p01 * b00 + p11 * b10
-            q11 = p01 * b01 + p11 * b11
-            d00 -= b00 * q00 + b10 * q10     # S_i = D_i - B' Q
-            d01 -= b00 * q01 + b10 * q11
-            d11 -= b01 * q01 + b11 * q11
-        det = d00 * d11 - d01 * d01
-        i00 = d11 / det
-        i01 = -d01 / det
-        i11 = d00 / det
-        fac[0, i] = i00
-        fac[1, i] = i01
-        fac[2, i] = i01
-        fac[3, i] = i11
-        if i > 0:                            # E_i = S_i^-1 B'
-            fac[4, i] = i00 * b00 + i01 * b01
-            fac[5, i] = i00 * b10 + i01 * b11
-            fac[6, i] = i01 * b00 + i11 * b01
-            fac[7, i] = i01 * b10 + i11 * b11
-        if i < nn - 1:                       # G_i = S_i^-1 A[node i, node i+1]
-            c00 = band[2 * i + 2, 2]
-            c10 = band[2 * i + 2, 1]
-            c01 = band[2 * i + 3, 3]
-            c11 = band[2 * i + 3, 2]
-            fac[8, i] = i00 * c00 + i01 * c10
-            fac[9, i] = i00 * c01 + i01 * c11
-            fac[10, i] = i01 * c00 + i11 * c10
-            fac[11, i] = i01 * c01 + i11 * c11
-        p00 = i00
-        p01 = i01
-        p11 = i11
+    fac = twisted_block_factors(band, nn)
     a_s = np.zeros(na + 2)
     a_b = np.zeros(na + 2)
     e_s = np.zeros(na)
@@ -139,31 +93,152 @@ def stem_system(m, J, invm, l, ks, kb, cd, h, nr, ends, n_ends, c_support):
     return fac, mask, a_s, a_b, e_s, e_b
 
 
+@kernel_njit
+def _coupling(band, i):
+    """A[node i, node i+1] as (c00, c01, c10, c11) (rows w_i, th_i; columns w_i+1, th_i+1)."""
+    return band[2 * i + 2, 2], band[2 * i + 3, 3], band[2 * i + 2, 1], band[2 * i + 3, 2]
+
+
+@kernel_njit
+def _schur(d00, d01, d11, p00, p01, p11, c00, c01, c10, c11):
+    """D - C' P C for the symmetric D, P (P an inverse pivot) and the coupling C (2x2)."""
+    q00 = p00 * c00 + p01 * c10
+    q01 = p00 * c01 + p01 * c11
+    q10 = p01 * c00 + p11 * c10
+    q11 = p01 * c01 + p11 * c11
+    return (d00 - (c00 * q00 + c10 * q10), d01 - (c00 * q01 + c10 * q11),
+            d11 - (c01 * q01 + c11 * q11))
+
+
+@kernel_njit
+def twisted_block_factors(band, nn):
+    """Factors (N_FACTORS, nn) of the block-tridiagonal matrix ``band`` (band[r, k] =
+    A[r, r - k]) eliminated from both ends towards the middle node k = nn // 2, so that the
+    solve runs two recurrences of half the length at once (the same exact solution,
+    rounded differently; tridiag.py does the same for the scalar system).
+
+    Top nodes i < k: rows 0-3 S_i^-1 (S_i = D_i - B' S_{i-1}^-1 B, B = A[i-1, i]), 4-7
+    E_i = S_i^-1 B', 8-11 G_i = S_i^-1 A[i, i+1].  Bottom nodes i > k, from the far end:
+    0-3 T_i^-1 (T_i = D_i - C T_{i+1}^-1 C', C = A[i, i+1]), 4-7 F_i = T_i^-1 C, 8-11 H_i =
+    T_i^-1 A[i-1, i]'.  Middle node: 0-3 the inverse of D_k less both sides' Schur terms,
+    4-7 A[k-1, k]', 8-11 A[k, k+1]."""
+    fac = np.zeros((N_FACTORS, nn))
+    k = nn // 2
+    # top, downwards
+    p00 = p01 = p11 = 0.0
+    for i in range(k + 1):
+        d00 = band[2 * i, 0]
+        d01 = band[2 * i + 1, 1]
+        d11 = band[2 * i + 1, 0]
+        b00 = b01 = b10 = b11 = 0.0
+        if i > 0:
+            b00, b01, b10, b11 = _coupling(band, i - 1)
+            d00, d01, d11 = _schur(d00, d01, d11, p00, p01, p11, b00, b01, b10, b11)
+        if i == k:
+            fac[4, k], fac[5, k], fac[6, k], fac[7, k] = b00, b10, b01, b11     # B'
+            mid = (d00, d01, d11)
+            break
+        det = d00 * d11 - d01 * d01
+        p00, p01, p11 = d11 / det, -d01 / det, d00 / det
+        fac[0, i], fac[1, i], fac[2, i], fac[3, i] = p00, p01, p01, p11
+        fac[4, i] = p00 * b00 + p01 * b01              # E_i = S_i^-1 B'
+        fac[5, i] = p00 * b10 + p01 * b11
+        fac[6, i] = p01 * b00 + p11 * b01
+        fac[7, i] = p01 * b10 + p11 * b11
+        c00, c01, c10, c11 = _coupling(band, i)        # G_i = S_i^-1 A[i, i+1]
+        fac[8, i] = p00 * c00 + p01 * c10
+        fac[9, i] = p00 * c01 + p01 * c11
+        fac[10, i] = p01 * c00 + p11 * c10
+        fac[11, i] = p01 * c01 + p11 * c11
+    # bottom, upwards
+    p00 = p01 = p11 = 0.0
+    d00, d01, d11 = mid
+    for i in range(nn - 1, k - 1, -1):
+        e00 = band[2 * i, 0]
+        e01 = band[2 * i + 1, 1]
+        e11 = band[2 * i + 1, 0]
+        c00 = c01 = c10 = c11 = 0.0
+        if i < nn - 1:
+            c00, c01, c10, c11 = _coupling(band, i)
+            # D - C P C': the Schur term of the coupling's transpose
+            e00, e01, e11 = _schur(e00, e01, e11, p00, p01, p11, c00, c10, c01, c11)
+        if i == k:
+            d00 += e00 - band[2 * k, 0]                  # D_k less both Schur terms
+            d01 += e01 - band[2 * k + 1, 1]
+            d11 += e11 - band[2 * k + 1, 0]
+            fac[8, k], fac[9, k], fac[10, k], fac[11, k] = c00, c01, c10, c11   # C
+            break
+        det = e00 * e11 - e01 * e01
+        p00, p01, p11 = e11 / det, -e01 / det, e00 / det
+        fac[0, i], fac[1, i], fac[2, i], fac[3, i] = p00, p01, p01, p11
+        fac[4, i] = p00 * c00 + p01 * c10              # F_i = T_i^-1 C
+        fac[5, i] = p00 * c01 + p01 * c11
+        fac[6, i] = p01 * c00 + p11 * c10
+        fac[7, i] = p01 * c01 + p11 * c11
+        if i > 0:                                      # H_i = T_i^-1 A[i-1, i]'
+            b00, b01, b10, b11 = _coupling(band, i - 1)
+            fac[8, i] = p00 * b00 + p01 * b01
+            fac[9, i] = p00 * b10 + p01 * b11
+            fac[10, i] = p01 * b00 + p11 * b01
+            fac[11, i] = p01 * b10 + p11 * b11
+    det = d00 * d11 - d01 * d01
+    fac[0, k], fac[1, k], fac[2, k], fac[3, k] = d11 / det, -d01 / det, -d01 / det, d00 / det
+    return fac
+
+
 @phase_njit
 def block_solve(fac, u, nn):
     """Solve the step's system for the right-hand side in ``u[3 : 3 + 2 nn]`` (node i's w,
-    theta at 3 + 2i, 4 + 2i), in place."""
-    y0 = 0.0
-    y1 = 0.0
-    for i in range(nn):
-        b0 = u[3 + 2 * i]
-        b1 = u[4 + 2 * i]
-        n0 = (fac[0, i] * b0 + fac[1, i] * b1) - (fac[4, i] * y0 + fac[5, i] * y1)
-        n1 = (fac[2, i] * b0 + fac[3, i] * b1) - (fac[6, i] * y0 + fac[7, i] * y1)
-        u[3 + 2 * i] = n0
-        u[4 + 2 * i] = n1
-        y0 = n0
-        y1 = n1
-    x0 = 0.0
-    x1 = 0.0
-    for j in range(nn):
-        i = nn - 1 - j
-        n0 = u[3 + 2 * i] - (fac[8, i] * x0 + fac[9, i] * x1)
-        n1 = u[4 + 2 * i] - (fac[10, i] * x0 + fac[11, i] * x1)
-        u[3 + 2 * i] = n0
-        u[4 + 2 * i] = n1
-        x0 = n0
-        x1 = n1
+    theta at 3 + 2i, 4 + 2i), in place, from both ends at once (twisted_block_factors):
+    the two recurrences interleaved in one loop so that their latencies overlap, each
+    step one 2x2 multiply on the last node's two values, kept in registers."""
+    k = nn // 2
+    nb = nn - 1 - k                          # bottom nodes; the top has k >= nb
+    t0 = t1 = b0 = b1 = 0.0
+    for j in range(k):
+        i = j
+        r0 = u[3 + 2 * i]
+        r1 = u[4 + 2 * i]
+        t0n = (fac[0, i] * r0 + fac[1, i] * r1) - (fac[4, i] * t0 + fac[5, i] * t1)
+        t1n = (fac[2, i] * r0 + fac[3, i] * r1) - (fac[6, i] * t0 + fac[7, i] * t1)
+        u[3 + 2 * i] = t0n
+        u[4 + 2 * i] = t1n
+        t0 = t0n
+        t1 = t1n
+        if j < nb:
+            i = nn - 1 - j
+            r0 = u[3 + 2 * i]
+            r1 = u[4 + 2 * i]
+            b0n = (fac[0, i] * r0 + fac[1, i] * r1) - (fac[4, i] * b0 + fac[5, i] * b1)
+            b1n = (fac[2, i] * r0 + fac[3, i] * r1) - (fac[6, i] * b0 + fac[7, i] * b1)
+            u[3 + 2 * i] = b0n
+            u[4 + 2 * i] = b1n
+            b0 = b0n
+            b1 = b1n
+    r0 = u[3 + 2 * k] - (fac[4, k] * t0 + fac[5, k] * t1) - (fac[8, k] * b0 + fac[9, k] * b1)
+    r1 = u[4 + 2 * k] - (fac[6, k] * t0 + fac[7, k] * t1) - (fac[10, k] * b0 + fac[11, k] * b1)
+    x0 = fac[0, k] * r0 + fac[1, k] * r1
+    x1 = fac[2, k] * r0 + fac[3, k] * r1
+    u[3 + 2 * k] = x0
+    u[4 + 2 * k] = x1
+    t0 = b0 = x0
+    t1 = b1 = x1
+    for j in range(1, k + 1):
+        i = k - j
+        t0n = u[3 + 2 * i] - (fac[8, i] * t0 + fac[9, i] * t1)
+        t1n = u[4 + 2 * i] - (fac[10, i] * t0 + fac[11, i] * t1)
+        u[3 + 2 * i] = t0n
+        u[4 + 2 * i] = t1n
+        t0 = t0n
+        t1 = t1n
+        if j <= nb:
+            i = k + j
+            b0n = u[3 + 2 * i] - (fac[8, i] * b0 + fac[9, i] * b1)
+            b1n = u[4 + 2 * i] - (fac[10, i] * b0 + fac[11, i] * b1)
+            u[3 + 2 * i] = b0n
+            u[4 + 2 * i] = b1n
+            b0 = b0n
+            b1 = b1n
 
 
 @phase_njit

@@ -44,9 +44,12 @@ SCENES = [
 ]
 
 
+@pytest.mark.parametrize("N", [5, 7, 9, 41])       # half chains of 3, 4, 5 and 21 nodes
 @pytest.mark.parametrize("case, opts", SCENES, ids=["half", "full", "springs"])
-def test_solve_and_right_hand_side_match_the_dense_system(case, opts):
-    p = ModelParams(N=41, **opts)
+def test_solve_and_right_hand_side_match_the_dense_system(case, opts, N):
+    if "x_impact" in opts and N < 41:
+        opts = {**opts, "x_impact": 0.0, "symmetry": "full"}
+    p = ModelParams(N=N, dp_tolerance=0.0, **opts)
     sc = build_scene(case, p)
     conn, node, h = sc.stem.conn, sc.stem.node, sc.dt
     n = node.shape[1]
