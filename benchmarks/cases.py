@@ -639,7 +639,7 @@ HOLDOUT3_ROWS: tuple[tuple[int, float, float, float, str], ...] = (
     # HOLDOUT3-END
 )
 
-HOLDOUT3 = _from_rows(HOLDOUT3_ROWS, "holdout3", lambda k, _: f"h{k:03d}")
+HOLDOUT3 = _from_rows(HOLDOUT3_ROWS, "holdout3", lambda k, _: f"k{k:03d}")
 
 
 def holdout3_cases() -> tuple[BenchCase, ...]:
@@ -672,7 +672,7 @@ def quick_cases() -> tuple[BenchCase, ...]:
 
 
 def by_name() -> dict[str, BenchCase]:
-    return {c.name: c for c in all_cases() + HOLDOUT + HOLDOUT2}
+    return {c.name: c for c in all_cases() + HOLDOUT + HOLDOUT2 + HOLDOUT3}
 
 
 # ----------------------------------------------------------------------------- redraw
