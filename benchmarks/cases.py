@@ -539,6 +539,8 @@ def holdout2_cases() -> tuple[BenchCase, ...]:
 # HOLDOUT or of HOLDOUT2; no rule or default was tuned on them.
 # Their reference: ``make_reference.py --set holdout3`` (holdout3_reference.nc, the uniform
 # explicit chain); the accuracy of every setting on them: ``speed_vs_error.py --set holdout3``.
+# The whole stem implicit (``stepping = implicit``, step_factor 3) was then chosen on the
+# three samples above; this one was first run with it after that choice.
 # At the draw: 92 cases, intact_multi 40, near_rupt 12, first_rupt 20, any 20 (the near-rupture pools
 # had fewer cases left than their quotas).
 HOLDOUT3_SEED = 20261221
