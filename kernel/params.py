@@ -9,6 +9,7 @@ attributes written into every output.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass, field
 from typing import Any, Mapping
@@ -199,8 +200,13 @@ class ModelParams:
 
     # ------------------------------------------------------------------ helpers
     def replace(self, **changes: Any) -> "ModelParams":
-        """A copy with some options changed (validated again)."""
-        return dataclasses.replace(self, **changes)
+        """A copy with some options changed (validated again, once: error control and the
+        free stem ask for the same few copies of every case's options, and validating
+        them each time was a tenth of the default sweep's time)."""
+        try:
+            return _replaced(self, tuple(sorted(changes.items())))
+        except TypeError:                       # an unhashable value: validate it anyway
+            return dataclasses.replace(self, **changes)
 
     def as_dict(self) -> dict[str, Any]:
         """Option name -> value as given, in declaration order (``symmetry`` may be auto:
@@ -275,6 +281,11 @@ def resolve_symmetry(symmetry: str, x_impact: float, L: float) -> str:
     if symmetry == "auto":
         return "half" if x_impact in (0.0, 0.5 * L) else "full"
     return symmetry
+
+
+@functools.lru_cache(maxsize=4096)
+def _replaced(p: ModelParams, changes: tuple) -> ModelParams:
+    return dataclasses.replace(p, **dict(changes))
 
 
 def option_default(name: str, cls: type | None = None) -> Any:

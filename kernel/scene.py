@@ -1,7 +1,8 @@
 """From a case and the model parameters to the plain arrays the numba loop runs on.
 
 The stem part depends only on D_t and the parameters, and a sweep has few stem diameters,
-so it is built once per (D_t, parameters) and reused (``functools.lru_cache``; both keys are
+so it is built once per (D_t, parameters) and reused (``functools.lru_cache``, large enough
+for every level, the free stem's chain and every D_t of a sample at once; both keys are
 frozen, hashable values).
 """
 from __future__ import annotations
@@ -43,7 +44,7 @@ class Stem:
     right_weights: Optional[tuple[int, float, float, float]]   # (start offset, weights), right side
 
 
-@functools.lru_cache(maxsize=64)
+@functools.lru_cache(maxsize=1024)
 def build_stem(D_t: float, p: ModelParams) -> Stem:
     """The chain of a stem of diameter ``D_t`` [m] (nodes: ``node_positions``).  A
     decayed stem (docs/model.md section 13 (service life)) carries bending and shear on its sound core of
