@@ -22,9 +22,9 @@ connection by connection:
 
 Energy: the works go on adding up; the stem's kinetic energy jumps with the coarser mass
 lumping and with the shortest waves the coarse chain cannot carry, and that jump is
-booked as ``E_shift`` in the energy balance.  The residual then measures the integration
-error plus the coarse chain's start from a state that is not quite its own (up to 1e-3 of
-E_in measured, against the 1e-2 that declares a run unstable).  The strain energy of the
+booked as ``E_shift`` in the energy balance.  The velocities are moved from the fine
+run's half step to the coarse run's (``coarse_state``); the residual then measures the
+integration error plus the coarse chain's start from a state that is not quite its own.  The strain energy of the
 coarse state differs from the fine one too; that is the hand-over's approximation, which
 the accuracy benchmarks measure on M_max, w_mid_max and the zone.
 """
