@@ -38,14 +38,14 @@ from .connections import (bend_exact, bend_trial, damping_work, new_links, props
                           recoverable_energy, shear_and_end_forces)
 from .contact import close_record, contact_step, open_record
 from .energy import Energies, add_step_terms, residual
-from .jit import kernel_njit, loop_njit, phase_njit
 from .bending import stiffest_slopes
+from .implicit_stem import (N_FACTORS, block_solve, ends_dashpot, ends_rhs, held_energy,
+                            stem_commit, stem_rhs, stem_system)
+from .jit import kernel_njit, loop_njit, phase_njit
 from .motion import (commit_rotations, drift, implicit_bending_energy, kick_rotations_centred,
                      kick_rotations_lagged, kick_translations, new_nodes, rotation_system)
 from .peaks import (connection_peaks, lerp, load_point_moment, new_peak, no_rupture,
                     rupture_candidate, rupture_fraction)
-from .implicit_stem import (N_FACTORS, block_solve, ends_dashpot, ends_rhs, held_energy,
-                            stem_commit, stem_rhs, stem_system)
 from .stop_rule import CHECK_EVERY, block_gone
 from .supports import KIND_PINNED, kick_ends
 
@@ -116,14 +116,14 @@ def integrate_from(conn, node, inp, carry, lk, nd, contacts, series, out):
     nn = node.shape[1]
     nr = nn - 1 if inp.half else nn
     pr = props(conn)
+    kb = stiffest_slopes(pr.ke, pr.ku)
     hc_pad, hr_pad, hb_pad, tri, tri_lo, tri_hi = rotation_system(
-        node[Y.N_J], pr.cd, stiffest_slopes(pr.ke, pr.ku), nr, inp.dt, inp.centred_damping,
-        inp.implicit_bending)
+        node[Y.N_J], pr.cd, kb, nr, inp.dt, inp.centred_damping, inp.implicit_bending)
     n_ends = 0 if inp.support_kind == KIND_PINNED else (1 if inp.half else 2)
     if inp.implicit_stem:
         fac, mask, a_s, a_b, e_s, e_b = stem_system(
-            node[Y.N_M], node[Y.N_J], node[Y.N_INVM], pr.l, pr.ks,
-            stiffest_slopes(pr.ke, pr.ku), pr.cd, inp.dt, nr, nd.ends, n_ends, inp.c_support)
+            node[Y.N_M], node[Y.N_J], node[Y.N_INVM], pr.l, pr.ks, kb, pr.cd, inp.dt, nr,
+            nd.ends, n_ends, inp.c_support)
     else:
         fac, mask = np.zeros((N_FACTORS, 1)), np.zeros(1)
         a_s, a_b, e_s, e_b = np.zeros(1), np.zeros(1), np.zeros(1), np.zeros(1)
