@@ -95,7 +95,8 @@ class ModelParams:
     damping: str = _opt(
         "implicit", "", "time treatment of the bending damping: implicit = centred "
         "(Crank-Nicolson) damping force, stable at the undamped step; explicit = lagged "
-        "damping force, needs a step about 20x smaller at N = 81", ("implicit", "explicit"))
+        "damping force, needs a step about 20x smaller at N = 81 (and stepping = explicit)",
+        ("implicit", "explicit"))
     # the default: the time-against-error front on three samples
     # (benchmarks/results/discretization_front.md; docs/model.md section 12)
     stepping: str = _opt(
