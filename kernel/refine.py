@@ -3,8 +3,9 @@
 A case is run at ``N`` nodes and at the companion resolutions with half and (when it has a
 node at mid-span, N - 1 a multiple of 8) a quarter of the segments. The time step is tied
 to the segment length (``stepsize``: the stability limit of the stiffest connection scales
-with l), so halving the segments doubles l and dt together and the whole discretization
-coarsens by 2; the scheme is second order in both (docs/model.md section 6 (time integration and stopping)), so the error of
+with l; the implicit step, ``scene._implicit_step``, is kept in proportion to l too), so
+halving the segments doubles l and dt together and the whole discretization coarsens by 2
+(the estimate holds the time step's error with the chain's); the scheme is second order in both (docs/model.md section 6 (time integration and stopping)), so the error of
 the finest run is estimated by Richardson's rule from the pair (fine, half)
 
     e_pair = |d(N) - d(N/2)| / (2^p - 1),   p = ORDER = 2,
