@@ -187,6 +187,30 @@ def twisted_block_factors(band, nn):
 
 
 @phase_njit
+def _eliminate(fac, u, i, p0, p1):
+    """Node i's step of an elimination: S^-1 b_i - E_i (p0, p1), written into u and
+    returned (the next node's previous values)."""
+    r0 = u[3 + 2 * i]
+    r1 = u[4 + 2 * i]
+    n0 = (fac[0, i] * r0 + fac[1, i] * r1) - (fac[4, i] * p0 + fac[5, i] * p1)
+    n1 = (fac[2, i] * r0 + fac[3, i] * r1) - (fac[6, i] * p0 + fac[7, i] * p1)
+    u[3 + 2 * i] = n0
+    u[4 + 2 * i] = n1
+    return n0, n1
+
+
+@phase_njit
+def _substitute(fac, u, i, p0, p1):
+    """Node i's step of a back substitution: y_i - G_i (p0, p1), written into u and
+    returned."""
+    n0 = u[3 + 2 * i] - (fac[8, i] * p0 + fac[9, i] * p1)
+    n1 = u[4 + 2 * i] - (fac[10, i] * p0 + fac[11, i] * p1)
+    u[3 + 2 * i] = n0
+    u[4 + 2 * i] = n1
+    return n0, n1
+
+
+@phase_njit
 def block_solve(fac, u, nn):
     """Solve the step's system for the right-hand side in ``u[3 : 3 + 2 nn]`` (node i's w,
     theta at 3 + 2i, 4 + 2i), in place, from both ends at once (twisted_block_factors):
@@ -196,25 +220,9 @@ def block_solve(fac, u, nn):
     nb = nn - 1 - k                          # bottom nodes; the top has k >= nb
     t0 = t1 = b0 = b1 = 0.0
     for j in range(k):
-        i = j
-        r0 = u[3 + 2 * i]
-        r1 = u[4 + 2 * i]
-        t0n = (fac[0, i] * r0 + fac[1, i] * r1) - (fac[4, i] * t0 + fac[5, i] * t1)
-        t1n = (fac[2, i] * r0 + fac[3, i] * r1) - (fac[6, i] * t0 + fac[7, i] * t1)
-        u[3 + 2 * i] = t0n
-        u[4 + 2 * i] = t1n
-        t0 = t0n
-        t1 = t1n
+        t0, t1 = _eliminate(fac, u, j, t0, t1)
         if j < nb:
-            i = nn - 1 - j
-            r0 = u[3 + 2 * i]
-            r1 = u[4 + 2 * i]
-            b0n = (fac[0, i] * r0 + fac[1, i] * r1) - (fac[4, i] * b0 + fac[5, i] * b1)
-            b1n = (fac[2, i] * r0 + fac[3, i] * r1) - (fac[6, i] * b0 + fac[7, i] * b1)
-            u[3 + 2 * i] = b0n
-            u[4 + 2 * i] = b1n
-            b0 = b0n
-            b1 = b1n
+            b0, b1 = _eliminate(fac, u, nn - 1 - j, b0, b1)
     r0 = u[3 + 2 * k] - (fac[4, k] * t0 + fac[5, k] * t1) - (fac[8, k] * b0 + fac[9, k] * b1)
     r1 = u[4 + 2 * k] - (fac[6, k] * t0 + fac[7, k] * t1) - (fac[10, k] * b0 + fac[11, k] * b1)
     x0 = fac[0, k] * r0 + fac[1, k] * r1
@@ -224,21 +232,9 @@ def block_solve(fac, u, nn):
     t0 = b0 = x0
     t1 = b1 = x1
     for j in range(1, k + 1):
-        i = k - j
-        t0n = u[3 + 2 * i] - (fac[8, i] * t0 + fac[9, i] * t1)
-        t1n = u[4 + 2 * i] - (fac[10, i] * t0 + fac[11, i] * t1)
-        u[3 + 2 * i] = t0n
-        u[4 + 2 * i] = t1n
-        t0 = t0n
-        t1 = t1n
+        t0, t1 = _substitute(fac, u, k - j, t0, t1)
         if j <= nb:
-            i = k + j
-            b0n = u[3 + 2 * i] - (fac[8, i] * b0 + fac[9, i] * b1)
-            b1n = u[4 + 2 * i] - (fac[10, i] * b0 + fac[11, i] * b1)
-            u[3 + 2 * i] = b0n
-            u[4 + 2 * i] = b1n
-            b0 = b0n
-            b1 = b1n
+            b0, b1 = _substitute(fac, u, k + j, b0, b1)
 
 
 @phase_njit
