@@ -16,15 +16,17 @@ K_e still explicit (the contact spring and the supports' springs), whatever the 
 stiffness, as long as the bending law's tangent never exceeds k_b (scene.py sets the step).
 
 The matrix is block tridiagonal in 2x2 node blocks.  The solve runs the block Thomas
-recurrences, y_i = S_i^-1 b_i - E_i y_{i-1} down and x_i = y_i - G_i x_{i+1} back up, with
-the factors precomputed: each step of a recurrence is one 2x2 multiply on the last node's
-two values, kept in registers (a chain of a multiply and two adds per node, not per dof).
+recurrences (y_i = S_i^-1 b_i - E_i y_{i-1}, then x_i = y_i - G_i x_{i+1}) from both ends
+towards the middle node at once (``twisted_block_factors``), with the factors
+precomputed: each step of a recurrence is one 2x2 multiply on the last node's two values,
+kept in registers (a chain of a multiply and two adds per node, not per dof).
 Held dofs (the pinned ends' w, the half model's mid-span rotation) have an identity row
 and column, and a zero right-hand side.
 
 Energy: the implicit term's forces do the work -h^2/8 (u_{n+1/2}'K u_{n+1/2} -
 u_{n-1/2}'K u_{n-1/2}) over a step, which telescopes: the energy it holds after the kick,
-h^2/8 u_{n+1/2}'K u_{n+1/2}, joins the internal side of the balance (``kick_stem``).
+h^2/8 u_{n+1/2}'K u_{n+1/2} (``held_energy``), is the kinetic energy of M + h^2/4 K less
+that of M, and the loop counts it in the stem's kinetic energy (integrate.py).
 """
 import numpy as np
 
