@@ -144,7 +144,7 @@ def kick_rotations_lagged(vth, vth_new, mi_pad, mj_pad, J, cd, h, nr):
 def implicit_bending_energy(vth_pad, hb_pad):
     """The energy [J] the implicit bending term holds after the kick: its moments did the
     work -sum_a h^2/8 k_b (r_{n+1/2}^2 - r_{n-1/2}^2) on the rotations, a sum that
-    telescopes to this (it joins the internal side of the energy balance)."""
+    telescopes to this (the loop counts it in the stem's kinetic energy)."""
     e = 0.0
     for a in range(hb_pad.shape[0] - 2):
         r = vth_pad[a + 2] - vth_pad[a + 1]
