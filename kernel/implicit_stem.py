@@ -31,6 +31,7 @@ that of M, and the loop counts it in the stem's kinetic energy (integrate.py).
 import numpy as np
 
 from .jit import kernel_njit, phase_njit
+from .motion import commit_rotations, node_force
 from .supports import support_elastic
 
 #: rows of the factors (``stem_system``), per node: S^-1 (00, 01, 10, 11), E (4), G (4)
@@ -257,8 +258,7 @@ def stem_rhs(vw, vth, t_pad, mi_pad, mj_pad, m, J, l, mask, a_s, a_b, u, cs, cp,
     F_ic = (1.0 - xi) * F
     F_icr = xi * F
     for i in range(nn):
-        f_i = (0.0 - t_pad[i]) + t_pad[i + 1] + (
-            F_ic if i == ic else (F_icr if i == ic + 1 else 0.0))
+        f_i = node_force(t_pad, i, ic, F_ic, F_icr)
         u[3 + 2 * i] = (m[i] * vw[i] + h * f_i + cs[i] - cs[i + 1]) * mask[2 * i]
         u[4 + 2 * i] = (J[i] * vth[i] + h * (mj_pad[i] + mi_pad[i + 1]) + cq[i]
                         - cp[i + 1]) * mask[2 * i + 1]
@@ -298,13 +298,7 @@ def stem_commit(vw, vth, vth_pad, vth_sync, e_kin, e_rot, m, J, u, nr):
         vs = 0.5 * (vw[i] + v_new)
         e_kin[i] = 0.5 * m[i] * vs * vs
         vw[i] = v_new
-    for i in range(nr):
-        om = u[4 + 2 * i]
-        vs = 0.5 * (vth[i] + om)
-        vth_sync[i] = vs
-        e_rot[i] = 0.5 * J[i] * vs * vs
-        vth[i] = om
-        vth_pad[i + 1] = om
+    commit_rotations(vth, u[4:4 + 2 * nr:2], vth_pad, vth_sync, e_rot, J, nr)
 
 
 @phase_njit

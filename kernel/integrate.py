@@ -117,8 +117,10 @@ def integrate_from(conn, node, inp, carry, lk, nd, contacts, series, out):
     nr = nn - 1 if inp.half else nn
     pr = props(conn)
     kb = stiffest_slopes(pr.ke, pr.ku)
+    # the implicit stem solves its own system: the rotations' one is not factored then
     hc_pad, hr_pad, hb_pad, tri, tri_lo, tri_hi = rotation_system(
-        node[Y.N_J], pr.cd, kb, nr, inp.dt, inp.centred_damping, inp.implicit_bending)
+        node[Y.N_J], pr.cd, kb, nr, inp.dt, inp.centred_damping and not inp.implicit_stem,
+        inp.implicit_bending)
     n_ends = 0 if inp.support_kind == KIND_PINNED else (1 if inp.half else 2)
     if inp.implicit_stem:
         fac, mask, a_s, a_b, e_s, e_b = stem_system(

@@ -93,6 +93,14 @@ def rotation_system(J, cd, kb, nr, h, centred, implicit_bending):
 
 
 @phase_njit
+def node_force(t_pad, i, ic, F_ic, F_icr):
+    """The force [N] on node i's displacement: its two connections' shear forces and its
+    share of the contact force (nodes ic and ic + 1 carry F_ic and F_icr)."""
+    return (0.0 - t_pad[i]) + t_pad[i + 1] + (
+        F_ic if i == ic else (F_icr if i == ic + 1 else 0.0))
+
+
+@phase_njit
 def kick_translations(vw, e_kin, t_pad, m, invm, h, F, xi, ic):
     """v_{n-1/2} -> v_{n+1/2} of every node's displacement under the shear forces and the
     contact force, shared by nodes ic and ic + 1 as (1 - xi) F and xi F (the hat functions
@@ -101,8 +109,7 @@ def kick_translations(vw, e_kin, t_pad, m, invm, h, F, xi, ic):
     F_ic = (1.0 - xi) * F
     F_icr = xi * F
     for i in range(vw.shape[0]):
-        f_i = (0.0 - t_pad[i]) + t_pad[i + 1] + (
-            F_ic if i == ic else (F_icr if i == ic + 1 else 0.0))
+        f_i = node_force(t_pad, i, ic, F_ic, F_icr)
         v_old = vw[i]
         v_new = v_old + h * f_i * invm[i]
         vs = 0.5 * (v_old + v_new)
